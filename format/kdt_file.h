@@ -1,0 +1,92 @@
+// Reading and writing .kdt files: the only public entry point of format/.
+// format/ depends on no other folder of the project, so a user can read trees with it alone.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "format/layout.h"
+
+namespace kdt::format {
+
+// Every problem with a file: the message names the file, the section (if any) and the problem.
+class FormatError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A tree in memory, owned, as the builder produces it and the writer consumes it.
+struct TreeData {
+  SceneInfo scene{};
+  std::vector<Node> nodes;
+  std::vector<uint32_t> leaf_refs;
+  std::vector<TriangleRecord> triangles;
+  std::vector<uint32_t> face_ids;  // empty = identity (record i is mesh face i)
+  bool has_build_info = false;
+  BuildInfo build_info{};
+};
+
+// A read-only view of a tree: spans into a mapping (or into a TreeData). Trivially copyable.
+struct TreeView {
+  const SceneInfo* scene = nullptr;
+  std::span<const Node> nodes;
+  std::span<const uint32_t> leaf_refs;
+  std::span<const TriangleRecord> triangles;
+  std::span<const uint32_t> face_ids;  // empty = identity
+  const BuildInfo* build_info = nullptr;  // null when the optional section is absent
+
+  uint32_t face_id(uint32_t record) const { return face_ids.empty() ? record : face_ids[record]; }
+};
+
+TreeView view_of(const TreeData& data);
+
+// Writes to PATH.tmp.<pid>, then renames onto PATH: an interrupted write leaves no file at PATH.
+// Throws FormatError (naming the file) on any I/O failure.
+void write_tree(const std::string& path, const TreeData& data);
+
+// Result of one deep check, for `kdinfo --validate`.
+struct CheckResult {
+  std::string name;
+  bool passed = false;
+  std::string detail;  // the problem, when not passed
+};
+
+// A memory-mapped, validated .kdt file. Movable, not copyable; unmaps on destruction.
+class MappedTree {
+ public:
+  // Maps PATH and runs every check (structure, checksums, tree invariants). Throws FormatError
+  // naming the file, the section and the problem on the first defect.
+  static MappedTree open(const std::string& path);
+
+  // Runs every check without throwing and reports each; used by `kdinfo --validate`.
+  static std::vector<CheckResult> validate_all(const std::string& path);
+
+  MappedTree(MappedTree&&) noexcept;
+  MappedTree& operator=(MappedTree&&) noexcept;
+  ~MappedTree();
+
+  const TreeView& view() const { return view_; }
+  const FileHeader& header() const;
+  std::span<const SectionEntry> sections() const;
+  const std::string& path() const { return path_; }
+  uint64_t file_size() const { return size_; }
+
+ private:
+  MappedTree() = default;
+  std::string path_;
+  const unsigned char* base_ = nullptr;
+  uint64_t size_ = 0;
+  TreeView view_;
+};
+
+// Validates a tree held in a byte buffer (the reader's core, exposed for fuzzing and tests).
+// NAME is used in messages. On success returns a view into BYTES (which must outlive it).
+TreeView parse_tree(std::span<const unsigned char> bytes, const std::string& name);
+
+const char* section_name(uint32_t kind);
+
+}  // namespace kdt::format

@@ -1,0 +1,16 @@
+# Tests mirror the source folders. Meshes come from ../shared/meshes (KDT_MESHES overrides).
+set(KDT_MESH_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes" CACHE PATH "Folder of the test meshes")
+add_library(kdt_catch_main OBJECT catch_main.cpp)
+target_link_libraries(kdt_catch_main PUBLIC Catch2::Catch2)
+add_library(kdt_test_support INTERFACE)
+target_include_directories(kdt_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(kdt_test_support INTERFACE KDT_MESH_DIR="${KDT_MESH_DIR}")
+target_link_libraries(kdt_test_support INTERFACE kdt_catch_main Catch2::Catch2 kdt_warnings)
+
+list(APPEND CMAKE_MODULE_PATH ${Catch2_DIR})
+include(Catch)
+foreach(dir format builder tracer)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,14 @@
+# tracer/: the shared host+device core (core/), the CPU back end (cpu/), the CUDA back end (cuda/),
+# and ray/hit files. Nothing here includes CGAL or OpenMesh.
+file(GLOB KDT_TRACER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cpu/*.cpp)
+add_library(kdt_tracer STATIC ${KDT_TRACER_SOURCES})
+target_link_libraries(kdt_tracer PUBLIC kdt_format Threads::Threads PRIVATE kdt_warnings)
+target_include_directories(kdt_tracer PRIVATE ${STB_INCLUDE_DIR})
+if(KDT_HAVE_CUDA)
+  file(GLOB KDT_TRACER_CUDA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cuda/*.cu ${CMAKE_CURRENT_SOURCE_DIR}/cuda/*.cpp)
+  add_library(kdt_tracer_cuda STATIC ${KDT_TRACER_CUDA_SOURCES})
+  target_include_directories(kdt_tracer_cuda PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(kdt_tracer_cuda PUBLIC CUDA::cudart_static PRIVATE kdt_warnings)
+  target_compile_definitions(kdt_tracer PUBLIC KDT_HAVE_CUDA=1)
+  target_link_libraries(kdt_tracer PUBLIC kdt_tracer_cuda)
+endif()
