@@ -30,7 +30,9 @@ inline constexpr uint32_t kMaxNodePayload = (1u << 30) - 1;  // child index or p
 // One kd-tree node, 8 bytes (pbrt-style union). Inner node: `split` is the plane position on axis
 // bits&3, and bits>>2 is the index of the first child; the second child is at first+1 (siblings
 // adjacent, breadth-first order). Leaf: `first_ref` indexes the leaf reference list and bits>>2 is
-// the number of references.
+// the number of references. The first child is the half-space below the plane (coordinate <
+// split), the second the half-space above it; a triangle touching the plane may be in either or
+// both, and tracers treat the plane itself as belonging to both children.
 struct Node {
   union {
     float split;
