@@ -1,0 +1,111 @@
+// The CUDA back end, as plain C++: this header is included by g++ code (tools, dispatch, tests),
+// so it holds no CUDA types. The implementation (gpu_tracer.cu, trace_kernel.cu) launches the
+// shared host+device core of tracer/core/, one thread per ray.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "format/kdt_file.h"
+#include "tracer/core/ray.h"
+
+namespace kdt::tracer {
+
+// Every CUDA failure: the message names the call, the device and the CUDA error; out-of-memory
+// messages say how many bytes were needed and how many were free.
+class GpuError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct GpuInfo {
+  int index = 0;
+  std::string name;
+  size_t total_memory = 0;  // bytes
+  int sm_count = 0;
+  int cc_major = 0, cc_minor = 0;
+};
+
+// The visible CUDA devices. Empty when there is no driver or no device; never throws.
+std::vector<GpuInfo> list_gpus();
+
+// Milliseconds measured with CUDA events: uploads of rays, the kernels alone, downloads of hits.
+// When batches overlap (two streams), each term is the sum over batches of that stage's time.
+struct GpuTiming {
+  double upload_ms = 0;
+  double kernel_ms = 0;
+  double download_ms = 0;
+};
+
+// Kernel-only timing for benchmarks: rays resident on the device, `warmup` untimed launches, then
+// `repeats` launches each timed with events.
+struct GpuKernelStats {
+  double median_ms = 0;
+  double min_ms = 0;
+  double max_ms = 0;
+  int repeats = 0;
+  double upload_ms = 0;    // the one upload of all rays
+  double download_ms = 0;  // the one download of the hits of the last run
+};
+
+// A pinhole camera for device-side primary rays: pixel (x, y), row-major from the top-left,
+// gets origin `eye` and direction p00 + (x + 0.5) du + (y + 0.5) dv (not normalised), with the
+// given [tmin, tmax]. make_pinhole builds it like PROTOCOL.md's primary set.
+struct PinholeCamera {
+  float eye[3] = {0, 0, 0};
+  float p00[3] = {0, 0, -1};  // direction towards the top-left corner of the image
+  float du[3] = {0, 0, 0};    // per pixel to the right
+  float dv[3] = {0, 0, 0};    // per pixel downwards
+  uint32_t width = 0, height = 0;
+  float tmin = 0;
+  float tmax = 0;  // 0 = +inf (set by make_pinhole)
+};
+// eye, look-at target, up vector, vertical field of view in degrees, image size.
+PinholeCamera make_pinhole(const float eye[3], const float target[3], const float up[3],
+                           float vfov_degrees, uint32_t width, uint32_t height);
+
+struct GpuTracerOptions {
+  size_t batch_rays = size_t{1} << 21;  // rays per streamed batch (two batches in flight)
+};
+
+// One tree resident on one device. Not copyable; movable. Every method may be called from any
+// host thread (it selects its device first), but one tracer serves one thread at a time.
+class GpuTracer {
+ public:
+  // Copies the tree's sections to device DEVICE straight from the view (a mapping is fine).
+  // Throws GpuError when there is no such device or not enough memory.
+  GpuTracer(int device, const format::TreeView& tree, GpuTracerOptions options = {});
+  ~GpuTracer();
+  GpuTracer(GpuTracer&&) noexcept;
+  GpuTracer& operator=(GpuTracer&&) noexcept;
+  GpuTracer(const GpuTracer&) = delete;
+  GpuTracer& operator=(const GpuTracer&) = delete;
+
+  const GpuInfo& info() const;
+  size_t tree_bytes() const;  // device memory held by the tree sections
+
+  // Traces RAYS into HITS (same size), any number of rays: they stream through pinned staging
+  // buffers in batches, two in flight, so copies overlap kernels. Blocks until done.
+  void trace(std::span<const Ray> rays, std::span<Hit> hits, Query query,
+             GpuTiming* timing = nullptr);
+
+  // Primary rays generated on the device; HITS has width*height entries, row-major.
+  void trace_camera(const PinholeCamera& camera, std::span<Hit> hits, Query query,
+                    GpuTiming* timing = nullptr);
+
+  // Benchmark: uploads all RAYS once (they must fit in device memory, else GpuError), runs the
+  // kernel WARMUP times untimed and REPEATS times timed, downloads the last run's hits to HITS.
+  GpuKernelStats time_kernel(std::span<const Ray> rays, std::span<Hit> hits, Query query,
+                             int warmup, int repeats);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kdt::tracer
