@@ -44,9 +44,14 @@ struct TreeView {
 
 TreeView view_of(const TreeData& data);
 
-// Writes to PATH.tmp.<pid>, then renames onto PATH: an interrupted write leaves no file at PATH.
-// Throws FormatError (naming the file) on any I/O failure.
+// Writes to PATH.tmp.<pid>, fsyncs, then renames onto PATH: an interrupted write leaves no file
+// at PATH. Runs the reader's tree checks first and refuses an invalid tree. Throws FormatError
+// (naming the file) on an invalid tree or on any I/O failure.
 void write_tree(const std::string& path, const TreeData& data);
+
+// The bytes write_tree would write, without checking the tree (for tests, fuzz seeds and tools
+// that produce files in memory).
+std::vector<unsigned char> serialize_tree(const TreeData& data);
 
 // Result of one deep check, for `kdinfo --validate`.
 struct CheckResult {
@@ -85,8 +90,15 @@ class MappedTree {
 
 // Validates a tree held in a byte buffer (the reader's core, exposed for fuzzing and tests).
 // NAME is used in messages. On success returns a view into BYTES (which must outlive it).
+// BYTES must start on a 16-byte boundary (as mappings and operator new[] do), so that the
+// sections can be used in place; otherwise FormatError.
 TreeView parse_tree(std::span<const unsigned char> bytes, const std::string& name);
 
+// Runs every check on a byte buffer without throwing and reports each (validate_all's core).
+// Checks that depend on a failed one are reported as failed with the detail "not run: ...".
+std::vector<CheckResult> validate_tree(std::span<const unsigned char> bytes, const std::string& name);
+
+// "SCENE", "NODES", ... for the known kinds, "UNKNOWN" otherwise.
 const char* section_name(uint32_t kind);
 
 }  // namespace kdt::format

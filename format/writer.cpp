@@ -1,0 +1,169 @@
+// Writing: lay the sections out (64-byte aligned, each with its checksum), write them to a
+// temporary file, fsync, rename. The tree is checked with the reader's own checks first.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "format/checks.h"
+#include "format/checksum.h"
+
+namespace kdt::format {
+namespace {
+
+uint64_t align_up(uint64_t x) { return (x + kSectionAlignment - 1) / kSectionAlignment * kSectionAlignment; }
+
+struct Planned {
+  SectionEntry entry;
+  const void* data;
+};
+
+struct Plan {
+  FileHeader header{};
+  std::vector<Planned> sections;
+  std::vector<SectionEntry> directory() const {
+    std::vector<SectionEntry> d;
+    for (const Planned& p : sections) d.push_back(p.entry);
+    return d;
+  }
+};
+
+// Section order: SCENE, NODES, LEAF_REFS, TRIANGLES, then the optional ones when present.
+Plan plan_file(const TreeData& t) {
+  Plan plan;
+  auto add = [&](SectionKind kind, uint32_t flags, const void* data, uint64_t size) {
+    plan.sections.push_back({SectionEntry{uint32_t(kind), flags, 0, size, checksum(data, size)}, data});
+  };
+  add(SectionKind::kScene, 0, &t.scene, sizeof t.scene);
+  add(SectionKind::kNodes, 0, t.nodes.data(), t.nodes.size() * sizeof(Node));
+  add(SectionKind::kLeafRefs, 0, t.leaf_refs.data(), t.leaf_refs.size() * sizeof(uint32_t));
+  add(SectionKind::kTriangles, 0, t.triangles.data(), t.triangles.size() * sizeof(TriangleRecord));
+  if (!t.face_ids.empty())
+    add(SectionKind::kFaceIds, kSectionOptional, t.face_ids.data(), t.face_ids.size() * sizeof(uint32_t));
+  if (t.has_build_info)
+    add(SectionKind::kBuildInfo, kSectionOptional, &t.build_info, sizeof t.build_info);
+
+  FileHeader& h = plan.header;
+  std::memcpy(h.magic, kMagic, sizeof kMagic);
+  h.version_major = kVersionMajor;
+  h.version_minor = kVersionMinor;
+  h.section_count = uint32_t(plan.sections.size());
+  h.directory_offset = sizeof(FileHeader);
+  uint64_t end = h.directory_offset + plan.sections.size() * sizeof(SectionEntry);
+  for (Planned& p : plan.sections) {
+    p.entry.offset = align_up(end);
+    end = p.entry.offset + p.entry.size;
+  }
+  h.file_size = end;
+  const std::vector<SectionEntry> dir = plan.directory();
+  h.directory_checksum = checksum(dir.data(), dir.size() * sizeof(SectionEntry));
+  h.header_checksum = checksum(&h, offsetof(FileHeader, header_checksum));
+  return plan;
+}
+
+// The header and directory, padded up to the first section.
+std::vector<unsigned char> head_bytes(const Plan& plan) {
+  const std::vector<SectionEntry> dir = plan.directory();
+  const uint64_t first = plan.sections.empty() ? plan.header.file_size : plan.sections[0].entry.offset;
+  std::vector<unsigned char> out(first, 0);
+  std::memcpy(out.data(), &plan.header, sizeof plan.header);
+  std::memcpy(out.data() + plan.header.directory_offset, dir.data(), dir.size() * sizeof(SectionEntry));
+  return out;
+}
+
+class TempFile {
+ public:
+  TempFile(const std::string& final_path)
+      : path_(final_path + ".tmp." + std::to_string(::getpid())), final_(final_path) {
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) fail("cannot create " + path_);
+  }
+  ~TempFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!committed_) ::unlink(path_.c_str());
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+
+  void write(const void* data, uint64_t size) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    while (size > 0) {
+      const ssize_t n = ::write(fd_, p, size_t(std::min<uint64_t>(size, 1u << 30)));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("cannot write " + path_);
+      p += n;
+      size -= uint64_t(n);
+      written_ += uint64_t(n);
+    }
+  }
+  void pad_to(uint64_t offset) {
+    static const unsigned char zeros[kSectionAlignment] = {};
+    if (offset > written_) write(zeros, offset - written_);
+  }
+  void commit() {
+    if (::fsync(fd_) != 0) fail("cannot sync " + path_);
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) fail("cannot close " + path_);
+    if (::rename(path_.c_str(), final_.c_str()) != 0) fail("cannot rename " + path_ + " to " + final_);
+    committed_ = true;
+    // Make the rename itself durable; a failure here loses nothing already written.
+    const size_t slash = final_.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : final_.substr(0, slash + 1);
+    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      ::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw FormatError(final_ + ": " + what + ": " + std::strerror(errno));
+  }
+  std::string path_, final_;
+  int fd_ = -1;
+  uint64_t written_ = 0;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+TreeView view_of(const TreeData& data) {
+  TreeView v;
+  v.scene = &data.scene;
+  v.nodes = data.nodes;
+  v.leaf_refs = data.leaf_refs;
+  v.triangles = data.triangles;
+  v.face_ids = data.face_ids;
+  v.build_info = data.has_build_info ? &data.build_info : nullptr;
+  return v;
+}
+
+std::vector<unsigned char> serialize_tree(const TreeData& data) {
+  const Plan plan = plan_file(data);
+  std::vector<unsigned char> out = head_bytes(plan);
+  out.resize(plan.header.file_size, 0);
+  for (const Planned& p : plan.sections)
+    if (p.entry.size) std::memcpy(out.data() + p.entry.offset, p.data, p.entry.size);
+  return out;
+}
+
+void write_tree(const std::string& path, const TreeData& data) {
+  detail::CheckLog log(path + ": refusing to write an invalid tree", /*strict=*/true);
+  detail::check_tree(view_of(data), log);
+
+  const Plan plan = plan_file(data);
+  TempFile file(path);
+  const std::vector<unsigned char> head = head_bytes(plan);
+  file.write(head.data(), head.size());
+  for (const Planned& p : plan.sections) {
+    file.pad_to(p.entry.offset);
+    file.write(p.data, p.entry.size);
+  }
+  file.commit();
+}
+
+}  // namespace kdt::format
