@@ -1,0 +1,15 @@
+// What a ray/triangle test reports, whatever the test (Plücker today; Möller-Trumbore, Woop's
+// watertight test or an exact mode later): the traversal and the queries see only this.
+#pragma once
+
+#include <cstdint>
+
+namespace kdt::tracer {
+
+struct Candidate {
+  float t;          // distance in units of the ray direction
+  float u, v;       // barycentric weights of the triangle's second and third vertex
+  uint32_t record;  // triangle record index (not yet the mesh face id)
+};
+
+}  // namespace kdt::tracer

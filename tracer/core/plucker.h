@@ -1,0 +1,62 @@
+// Ray/triangle test on the file's Plücker edge records (format::TriangleRecord).
+//
+// The ray's line is formed once, in the records' frame (origin translated by -frame_origin). For
+// each triangle, the permuted inner product of the ray with edge i, s_i = d_ray . m_i + d_i . m_ray,
+// has the sign of the side of edge i the ray passes on. The ray crosses the triangle when all
+// three signs agree (two-sided: all >= 0 or all <= 0, not all zero). Shared edges are stored
+// bit-identical up to sign, so the two triangles of an edge get exactly opposite products and a
+// ray through the edge is accepted by at least one of them: no leaks.
+// s_i is proportional to the area of the sub-triangle (hit, v_i, v_(i+1)), i.e. to the weight of
+// the opposite vertex v_(i+2): u (weight of v1) = s2 / sum, v (weight of v2) = s0 / sum.
+// The distance follows from the plane: t = n . (v0 - o') / n . d.
+#pragma once
+
+#include "format/layout.h"
+#include "tracer/core/intersection.h"
+#include "tracer/core/ray_setup.h"
+#include "tracer/core/tree_ref.h"
+
+namespace kdt::tracer {
+
+class PluckerIntersector {
+ public:
+  KDT_HD PluckerIntersector(const TreeRef& tree, const PreparedRay& ray)
+      : o_(ray.o - make_vec3(tree.frame_origin)), d_(ray.d), m_(cross(o_, d_)) {}
+
+  // Accepts a crossing at t in [tmin, tmax] (inclusive) and fills HIT (record left to the caller).
+  KDT_HD bool intersect(const format::TriangleRecord& tri, float tmin, float tmax,
+                        Candidate& hit) const {
+    const float s0 = side(tri.edge[0]);
+    const float s1 = side(tri.edge[1]);
+    // Early out on the first disagreement of strict signs.
+    if ((s0 < 0.0f && s1 > 0.0f) || (s0 > 0.0f && s1 < 0.0f)) return false;
+    const float s2 = side(tri.edge[2]);
+    const bool all_nonneg = s0 >= 0.0f && s1 >= 0.0f && s2 >= 0.0f;
+    const bool all_nonpos = s0 <= 0.0f && s1 <= 0.0f && s2 <= 0.0f;
+    if (!(all_nonneg || all_nonpos)) return false;  // also rejects NaN products
+    const float sum = s0 + s1 + s2;
+    if (sum == 0.0f) return false;  // ray in the triangle's plane, or degenerate
+    const Vec3 n = make_vec3(tri.normal);
+    const float den = dot(n, d_);
+    if (den == 0.0f) return false;
+    const float t = dot(n, make_vec3(tri.v0) - o_) / den;
+    if (!(t >= tmin && t <= tmax)) return false;  // NaN fails here too
+    const float inv_sum = 1.0f / sum;
+    hit.t = t;
+    hit.u = s2 * inv_sum;
+    hit.v = s0 * inv_sum;
+    return true;
+  }
+
+ private:
+  // Permuted inner product of the ray line (d_, m_) with the edge line (e[0..2], e[3..5]).
+  KDT_HD float side(const float* e) const {
+    return (d_.x * e[3] + d_.y * e[4] + d_.z * e[5]) + (e[0] * m_.x + e[1] * m_.y + e[2] * m_.z);
+  }
+
+  Vec3 o_;  // origin relative to the frame origin
+  Vec3 d_;
+  Vec3 m_;  // moment o_ x d_
+};
+
+}  // namespace kdt::tracer

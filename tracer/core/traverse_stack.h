@@ -1,0 +1,99 @@
+// Stack traversal of the founding design (SEED.md): front-to-back descent, the far child pushed
+// on a fixed-size per-thread stack, popped when a leaf yields no hit; early exit once a hit lies
+// before the current cell's exit distance. Generic over the intersector and the query.
+//
+// Children are ordered by the sign of the direction on the split axis (near child first), which
+// keeps the interval logic right for origins on either side of, or on, the plane. The plane
+// belongs to both children: a split at exactly the entry or exit distance visits both, and a ray
+// lying in the plane (direction component +-0) visits both.
+#pragma once
+
+#include <cstdint>
+
+#include "tracer/core/intersection.h"
+#include "tracer/core/ray_setup.h"
+#include "tracer/core/slab.h"
+#include "tracer/core/tree_ref.h"
+
+namespace kdt::tracer {
+
+struct StackEntry {
+  uint32_t node;
+  float t0, t1;
+};
+
+// Traverses TREE with RAY (prepared), testing leaves with ISECT and feeding QUERY.
+// kStack must be at least the tree's max_depth (each level pushes at most one entry); a deeper
+// tree (impossible for a validated file) loses the overflowing far children, never memory.
+template <int kStack, class Intersector, class QueryState>
+KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const Intersector& isect,
+                           QueryState& query) {
+  if (!ray.valid) return;
+  Interval root;
+  if (!clip_to_box(ray, query.tmin, query.tmax, tree.bounds_min, tree.bounds_max, root)) return;
+
+  StackEntry stack[kStack];
+  int sp = 0;
+  uint32_t node_index = 0;
+  float t0 = root.t0, t1 = root.t1;
+  for (;;) {
+    const format::Node* node = &tree.nodes[node_index];
+    while (!node->is_leaf()) {
+      const uint32_t axis = node->axis();
+      const float split = node->split;
+      const float o = ray.o[int(axis)];
+      const uint32_t below = node->first_child(), above = below + 1;
+      if (ray.parallel[axis]) {
+        if (o < split) {
+          node_index = below;
+        } else if (o > split) {
+          node_index = above;
+        } else {  // in the plane: both children hold part of the ray's path
+          if (sp < kStack) stack[sp++] = StackEntry{above, t0, t1};
+          node_index = below;
+        }
+      } else {
+        const float t_split = (split - o) * ray.inv_d[axis];
+        const bool positive = ray.inv_d[axis] > 0.0f;
+        const uint32_t near_child = positive ? below : above;
+        const uint32_t far_child = positive ? above : below;
+        if (t_split > t1) {
+          node_index = near_child;
+        } else if (t_split < t0) {
+          node_index = far_child;
+        } else {
+          if (sp < kStack) stack[sp++] = StackEntry{far_child, t_split, t1};
+          node_index = near_child;
+          t1 = t_split;
+        }
+      }
+      node = &tree.nodes[node_index];
+    }
+
+    // Leaf: test its triangles.
+    const uint32_t first = node->first_ref, count = node->ref_count();
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t record = tree.leaf_refs[first + i];
+      Candidate c;
+      if (isect.intersect(tree.triangles[record], query.tmin, query.tmax, c)) {
+        c.record = record;
+        if (query.accept(c)) return;
+      }
+    }
+    if (query.done_after_leaf(t1)) return;
+
+    // Next cell from the stack; skip entries that start beyond the best hit so far.
+    for (;;) {
+      if (sp == 0) return;
+      const StackEntry e = stack[--sp];
+      if (e.t0 <= query.tmax) {
+        node_index = e.node;
+        t0 = e.t0;
+        t1 = e.t1;
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace kdt::tracer

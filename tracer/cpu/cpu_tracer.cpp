@@ -1,0 +1,80 @@
+#include "tracer/cpu/cpu_tracer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "tracer/core/trace.h"
+
+namespace kdt::tracer {
+
+TreeRef ref_of(const format::TreeView& tree) {
+  TreeRef r;
+  r.nodes = tree.nodes.data();
+  r.leaf_refs = tree.leaf_refs.data();
+  r.triangles = tree.triangles.data();
+  r.face_ids = tree.face_ids.empty() ? nullptr : tree.face_ids.data();
+  for (int k = 0; k < 3; ++k) {
+    r.bounds_min[k] = tree.scene->bounds_min[k];
+    r.bounds_max[k] = tree.scene->bounds_max[k];
+    r.frame_origin[k] = tree.scene->frame_origin[k];
+  }
+  r.max_depth = tree.scene->max_depth;
+  return r;
+}
+
+int hardware_threads() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : int(n);
+}
+
+namespace {
+
+// Small enough to balance the tail, large enough that the counter is not contended.
+constexpr size_t kChunkRays = 4096;
+
+template <Query Q, int kStack>
+void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
+  for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack>(tree, rays[i]);
+}
+
+template <Query Q>
+void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, int threads) {
+  with_stack_size(tree.max_depth, [&](auto stack_size) {
+    constexpr int kStack = decltype(stack_size)::value;
+    std::atomic<size_t> next{0};
+    auto worker = [&] {
+      for (;;) {
+        const size_t begin = next.fetch_add(kChunkRays, std::memory_order_relaxed);
+        if (begin >= rays.size()) return;
+        const size_t count = std::min(kChunkRays, rays.size() - begin);
+        trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
+      }
+    };
+    const size_t chunks = (rays.size() + kChunkRays - 1) / kChunkRays;
+    const int n = int(std::min<size_t>(size_t(threads), std::max<size_t>(chunks, 1)));
+    std::vector<std::thread> pool;
+    pool.reserve(size_t(n > 0 ? n - 1 : 0));
+    for (int t = 1; t < n; ++t) pool.emplace_back(worker);
+    worker();  // this thread works too
+    for (auto& th : pool) th.join();
+  });
+}
+
+}  // namespace
+
+void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
+               int threads) {
+  if (hits.size() != rays.size()) throw std::invalid_argument("trace_cpu: hits and rays differ in size");
+  if (rays.empty()) return;
+  if (threads <= 0) threads = hardware_threads();
+  if (query == Query::kAny) {
+    trace_all<Query::kAny>(tree, rays, hits, threads);
+  } else {
+    trace_all<Query::kClosest>(tree, rays, hits, threads);
+  }
+}
+
+}  // namespace kdt::tracer
