@@ -63,7 +63,7 @@ struct PinholeCamera {
   float dv[3] = {0, 0, 0};    // per pixel downwards
   uint32_t width = 0, height = 0;
   float tmin = 0;
-  float tmax = 0;  // 0 = +inf (set by make_pinhole)
+  float tmax = __builtin_huge_valf();
 };
 // eye, look-at target, up vector, vertical field of view in degrees, image size.
 PinholeCamera make_pinhole(const float eye[3], const float target[3], const float up[3],

@@ -1,0 +1,301 @@
+// GpuTracer: the tree resident on one device, rays streamed through it in double-buffered batches.
+#include "tracer/cuda/gpu_tracer.h"
+
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "tracer/core/tree_ref.h"
+#include "tracer/cuda/cuda_check.h"
+#include "tracer/cuda/device_buffer.h"
+#include "tracer/cuda/trace_kernel.h"
+
+namespace kdt::tracer {
+
+using cuda::DeviceBuffer;
+using cuda::elapsed_ms;
+using cuda::Event;
+using cuda::PinnedBuffer;
+using cuda::Stream;
+
+std::vector<GpuInfo> list_gpus() {
+  std::vector<GpuInfo> gpus;
+  try {
+    int count = 0;
+    if (cudaGetDeviceCount(&count) != cudaSuccess) {
+      (void)cudaGetLastError();  // no driver / no device: not an error here
+      return {};
+    }
+    for (int i = 0; i < count; ++i) {
+      cudaDeviceProp prop{};
+      if (cudaGetDeviceProperties(&prop, i) != cudaSuccess) {
+        (void)cudaGetLastError();
+        continue;
+      }
+      gpus.push_back(GpuInfo{i, prop.name, prop.totalGlobalMem, prop.multiProcessorCount,
+                             prop.major, prop.minor});
+    }
+  } catch (...) {  // std::bad_alloc: report what was found so far
+  }
+  return gpus;
+}
+
+namespace {
+
+// The largest batch one launch takes (the kernel indexes rays with 32 bits).
+constexpr size_t kMaxBatch = size_t{1} << 28;
+
+// One of the two batches in flight: its stream, buffers and the events that time its stages.
+struct Slot {
+  Stream stream;
+  Event start, kernel_start, kernel_end, end;
+  DeviceBuffer d_rays, d_hits;
+  PinnedBuffer h_rays, h_hits;
+  size_t begin = 0, count = 0;
+  bool busy = false;
+};
+
+template <class T>
+DeviceBuffer upload_section(std::span<const T> section, const char* what, int device) {
+  DeviceBuffer buffer(section.size_bytes(), what, device);
+  if (!section.empty())
+    KDT_CUDA_CHECK(cudaMemcpy(buffer.as<void>(), section.data(), section.size_bytes(),
+                              cudaMemcpyHostToDevice));
+  return buffer;
+}
+
+}  // namespace
+
+struct GpuTracer::Impl {
+  int device = 0;
+  GpuInfo info;
+  GpuTracerOptions options;
+  DeviceBuffer nodes, leaf_refs, triangles, face_ids;
+  TreeRef ref;  // pointers into the device buffers above
+  std::unique_ptr<Slot> slots[2];
+  size_t slot_capacity = 0;  // rays per slot
+
+  ~Impl() { (void)cudaSetDevice(device); }  // so that members free on their own device
+
+  void select() const { KDT_CUDA_CHECK(cudaSetDevice(device)); }
+
+  void ensure_slots(size_t rays) {
+    if (slot_capacity >= rays) return;
+    for (auto& slot : slots) slot.reset();  // free before allocating the larger ones
+    slot_capacity = 0;
+    for (auto& slot : slots) {
+      slot = std::make_unique<Slot>();
+      slot->d_rays = DeviceBuffer(rays * sizeof(Ray), "a batch of rays", device);
+      slot->d_hits = DeviceBuffer(rays * sizeof(Hit), "a batch of hits", device);
+      slot->h_rays = PinnedBuffer(rays * sizeof(Ray), "ray staging", device);
+      slot->h_hits = PinnedBuffer(rays * sizeof(Hit), "hit staging", device);
+    }
+    slot_capacity = rays;
+  }
+
+  // Batch size for N rays: at most options.batch_rays, and small enough that a call of a few
+  // batches still overlaps its copies with its kernels.
+  size_t batch_for(size_t n) const {
+    const size_t quarter = std::max<size_t>((n + 3) / 4, std::min<size_t>(n, size_t{1} << 16));
+    return std::clamp<size_t>(std::min(options.batch_rays, quarter), 1, kMaxBatch);
+  }
+
+  // Runs N work items in batches over the two slots. ENQUEUE(slot) queues on slot.stream what
+  // comes before the kernel (ray upload, if any), records slot.kernel_start and launches the
+  // kernel into slot.d_hits; this function does the rest (timing, hit download, hand-back).
+  template <class Enqueue>
+  void stream_batches(size_t n, std::span<Hit> hits, GpuTiming* timing, Enqueue&& enqueue) {
+    GpuTiming total{};
+    const size_t batch = batch_for(n);
+    ensure_slots(batch);
+    auto finish = [&](Slot& s) {
+      KDT_CUDA_CHECK(cudaEventSynchronize(s.end.get()));
+      std::memcpy(hits.data() + s.begin, s.h_hits.as<Hit>(), s.count * sizeof(Hit));
+      total.upload_ms += elapsed_ms(s.start, s.kernel_start);
+      total.kernel_ms += elapsed_ms(s.kernel_start, s.kernel_end);
+      total.download_ms += elapsed_ms(s.kernel_end, s.end);
+      s.busy = false;
+    };
+    try {
+      size_t index = 0;
+      for (size_t begin = 0; begin < n; begin += batch, ++index) {
+        Slot& s = *slots[index % 2];
+        if (s.busy) finish(s);  // frees this slot's staging while the other batch runs
+        s.begin = begin;
+        s.count = std::min(batch, n - begin);
+        KDT_CUDA_CHECK(cudaEventRecord(s.start.get(), s.stream.get()));
+        enqueue(s);
+        KDT_CUDA_CHECK(cudaEventRecord(s.kernel_end.get(), s.stream.get()));
+        KDT_CUDA_CHECK(cudaMemcpyAsync(s.h_hits.as<Hit>(), s.d_hits.as<Hit>(), s.count * sizeof(Hit),
+                                       cudaMemcpyDeviceToHost, s.stream.get()));
+        KDT_CUDA_CHECK(cudaEventRecord(s.end.get(), s.stream.get()));
+        s.busy = true;
+      }
+      for (size_t k = 0; k < 2; ++k) {  // the older batch first
+        Slot& s = *slots[(index + k) % 2];
+        if (s.busy) finish(s);
+      }
+    } catch (...) {
+      for (auto& slot : slots) {  // never leave copies running into buffers we may free
+        (void)cudaStreamSynchronize(slot->stream.get());
+        slot->busy = false;
+      }
+      throw;
+    }
+    if (timing) *timing = total;
+  }
+};
+
+GpuTracer::GpuTracer(int device, const format::TreeView& tree, GpuTracerOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  if (!tree.scene || tree.nodes.empty())
+    throw std::invalid_argument("GpuTracer: empty tree view");
+  int count = 0;
+  const cudaError_t e = cudaGetDeviceCount(&count);
+  if (e != cudaSuccess) {
+    (void)cudaGetLastError();
+    throw GpuError(std::string("no CUDA device available: ") + cudaGetErrorName(e) + ": " +
+                   cudaGetErrorString(e));
+  }
+  if (device < 0 || device >= count)
+    throw GpuError("GPU " + std::to_string(device) + " requested, but " + std::to_string(count) +
+                   " visible");
+  Impl& m = *impl_;
+  m.device = device;
+  m.options = options;
+  if (m.options.batch_rays == 0) m.options.batch_rays = 1;
+  m.select();
+  cudaDeviceProp prop{};
+  KDT_CUDA_CHECK(cudaGetDeviceProperties(&prop, device));
+  m.info = GpuInfo{device, prop.name, prop.totalGlobalMem, prop.multiProcessorCount, prop.major,
+                   prop.minor};
+
+  m.nodes = upload_section(tree.nodes, "the tree's nodes", device);
+  m.leaf_refs = upload_section(tree.leaf_refs, "the tree's leaf references", device);
+  m.triangles = upload_section(tree.triangles, "the tree's triangle records", device);
+  m.face_ids = upload_section(tree.face_ids, "the tree's face ids", device);
+
+  const format::SceneInfo& scene = *tree.scene;
+  TreeRef& r = m.ref;
+  r.nodes = m.nodes.as<format::Node>();
+  r.leaf_refs = m.leaf_refs.as<uint32_t>();
+  r.triangles = m.triangles.as<format::TriangleRecord>();
+  r.face_ids = tree.face_ids.empty() ? nullptr : m.face_ids.as<uint32_t>();
+  for (int a = 0; a < 3; ++a) {
+    r.bounds_min[a] = scene.bounds_min[a];
+    r.bounds_max[a] = scene.bounds_max[a];
+    r.frame_origin[a] = scene.frame_origin[a];
+  }
+  r.max_depth = scene.max_depth;
+}
+
+GpuTracer::~GpuTracer() = default;
+GpuTracer::GpuTracer(GpuTracer&&) noexcept = default;
+GpuTracer& GpuTracer::operator=(GpuTracer&&) noexcept = default;
+
+const GpuInfo& GpuTracer::info() const { return impl_->info; }
+
+size_t GpuTracer::tree_bytes() const {
+  return impl_->nodes.bytes() + impl_->leaf_refs.bytes() + impl_->triangles.bytes() +
+         impl_->face_ids.bytes();
+}
+
+void GpuTracer::trace(std::span<const Ray> rays, std::span<Hit> hits, Query query,
+                      GpuTiming* timing) {
+  if (hits.size() != rays.size())
+    throw std::invalid_argument("GpuTracer::trace: " + std::to_string(rays.size()) +
+                                " rays but " + std::to_string(hits.size()) + " hits");
+  if (timing) *timing = GpuTiming{};
+  if (rays.empty()) return;
+  Impl& m = *impl_;
+  m.select();
+  m.stream_batches(rays.size(), hits, timing, [&](Slot& s) {
+    std::memcpy(s.h_rays.as<Ray>(), rays.data() + s.begin, s.count * sizeof(Ray));
+    KDT_CUDA_CHECK(cudaMemcpyAsync(s.d_rays.as<Ray>(), s.h_rays.as<Ray>(), s.count * sizeof(Ray),
+                                   cudaMemcpyHostToDevice, s.stream.get()));
+    KDT_CUDA_CHECK(cudaEventRecord(s.kernel_start.get(), s.stream.get()));
+    cuda::launch_trace_rays(m.ref, s.d_rays.as<Ray>(), s.d_hits.as<Hit>(), uint32_t(s.count),
+                            query, s.stream.get());
+  });
+}
+
+void GpuTracer::trace_camera(const PinholeCamera& camera, std::span<Hit> hits, Query query,
+                             GpuTiming* timing) {
+  const size_t pixels = size_t(camera.width) * camera.height;
+  if (hits.size() != pixels)
+    throw std::invalid_argument("GpuTracer::trace_camera: " + std::to_string(pixels) +
+                                " pixels but " + std::to_string(hits.size()) + " hits");
+  if (pixels > size_t{0xFFFFFFFFu})
+    throw std::invalid_argument("GpuTracer::trace_camera: more than 2^32 pixels");
+  if (timing) *timing = GpuTiming{};
+  if (pixels == 0) return;
+  Impl& m = *impl_;
+  m.select();
+  m.stream_batches(pixels, hits, timing, [&](Slot& s) {
+    KDT_CUDA_CHECK(cudaEventRecord(s.kernel_start.get(), s.stream.get()));
+    cuda::launch_trace_camera(m.ref, camera, uint32_t(s.begin), s.d_hits.as<Hit>(),
+                              uint32_t(s.count), query, s.stream.get());
+  });
+}
+
+GpuKernelStats GpuTracer::time_kernel(std::span<const Ray> rays, std::span<Hit> hits, Query query,
+                                      int warmup, int repeats) {
+  if (hits.size() != rays.size())
+    throw std::invalid_argument("GpuTracer::time_kernel: " + std::to_string(rays.size()) +
+                                " rays but " + std::to_string(hits.size()) + " hits");
+  if (rays.empty() || rays.size() > kMaxBatch)
+    throw std::invalid_argument("GpuTracer::time_kernel: needs 1 to 2^28 rays, got " +
+                                std::to_string(rays.size()));
+  if (warmup < 0 || repeats < 1)
+    throw std::invalid_argument("GpuTracer::time_kernel: warmup >= 0 and repeats >= 1");
+  Impl& m = *impl_;
+  m.select();
+  const uint32_t n = uint32_t(rays.size());
+  DeviceBuffer d_rays(rays.size_bytes(), "all rays (resident for timing)", m.device);
+  DeviceBuffer d_hits(hits.size_bytes(), "all hits (resident for timing)", m.device);
+  Stream stream;
+  Event a, b;
+  GpuKernelStats stats;
+
+  KDT_CUDA_CHECK(cudaEventRecord(a.get(), stream.get()));
+  KDT_CUDA_CHECK(cudaMemcpyAsync(d_rays.as<Ray>(), rays.data(), rays.size_bytes(),
+                                 cudaMemcpyHostToDevice, stream.get()));
+  KDT_CUDA_CHECK(cudaEventRecord(b.get(), stream.get()));
+  KDT_CUDA_CHECK(cudaEventSynchronize(b.get()));
+  stats.upload_ms = elapsed_ms(a, b);
+
+  auto launch = [&] {
+    cuda::launch_trace_rays(m.ref, d_rays.as<Ray>(), d_hits.as<Hit>(), n, query, stream.get());
+  };
+  for (int i = 0; i < warmup; ++i) launch();
+  std::vector<double> times;
+  for (int i = 0; i < repeats; ++i) {
+    // Poison the hits before the run whose hits are returned: an unwritten hit shows (NaN t).
+    if (i == repeats - 1)
+      KDT_CUDA_CHECK(cudaMemsetAsync(d_hits.as<void>(), 0xFF, hits.size_bytes(), stream.get()));
+    KDT_CUDA_CHECK(cudaEventRecord(a.get(), stream.get()));
+    launch();
+    KDT_CUDA_CHECK(cudaEventRecord(b.get(), stream.get()));
+    KDT_CUDA_CHECK(cudaEventSynchronize(b.get()));
+    times.push_back(elapsed_ms(a, b));
+  }
+
+  KDT_CUDA_CHECK(cudaEventRecord(a.get(), stream.get()));
+  KDT_CUDA_CHECK(cudaMemcpyAsync(hits.data(), d_hits.as<Hit>(), hits.size_bytes(),
+                                 cudaMemcpyDeviceToHost, stream.get()));
+  KDT_CUDA_CHECK(cudaEventRecord(b.get(), stream.get()));
+  KDT_CUDA_CHECK(cudaEventSynchronize(b.get()));
+  stats.download_ms = elapsed_ms(a, b);
+
+  std::sort(times.begin(), times.end());
+  const size_t mid = times.size() / 2;
+  stats.median_ms = times.size() % 2 ? times[mid] : 0.5 * (times[mid - 1] + times[mid]);
+  stats.min_ms = times.front();
+  stats.max_ms = times.back();
+  stats.repeats = repeats;
+  return stats;
+}
+
+}  // namespace kdt::tracer
