@@ -1,6 +1,32 @@
-# Format tests: round trips, corruption, targeted defects, writer atomicity, statistics.
+# Format tests: round trips, corruption, targeted defects, writer atomicity, statistics, kdinfo.
 add_executable(test_format test_round_trip.cpp test_corruption.cpp test_defects.cpp
                            test_writer.cpp test_tree_stats.cpp)
 # kdt_catch_main directly too: an OBJECT library's objects do not travel through an INTERFACE one.
 target_link_libraries(test_format PRIVATE kdt_test_support kdt_catch_main kdt_format)
 catch_discover_tests(test_format)
+
+# Small valid files: the fuzzer's seed corpus, sample input for kdinfo.
+add_executable(make_sample_trees make_sample_trees.cpp)
+target_link_libraries(make_sample_trees PRIVATE kdt_format kdt_warnings)
+target_include_directories(make_sample_trees PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+
+if(TARGET kdinfo)
+  add_executable(test_kdinfo test_kdinfo.cpp)
+  target_link_libraries(test_kdinfo PRIVATE kdt_test_support kdt_catch_main kdt_format)
+  target_compile_definitions(test_kdinfo PRIVATE KDINFO_PATH="$<TARGET_FILE:kdinfo>")
+  add_dependencies(test_kdinfo kdinfo)
+  catch_discover_tests(test_kdinfo)
+endif()
+
+# The reader under libFuzzer (clang only): -DKDT_FUZZ=ON, or scripts/fuzz-reader.
+if(KDT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "KDT_FUZZ needs clang: CC=clang CXX=clang++")
+  endif()
+  file(GLOB KDT_FUZZ_FORMAT_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/format/*.cpp)
+  add_executable(fuzz_reader fuzz_reader.cpp ${KDT_FUZZ_FORMAT_SOURCES})
+  target_include_directories(fuzz_reader PRIVATE ${CMAKE_SOURCE_DIR} ${XXHASH_INCLUDE_DIR})
+  target_compile_options(fuzz_reader PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+  target_link_options(fuzz_reader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_reader PRIVATE kdt_warnings)
+endif()

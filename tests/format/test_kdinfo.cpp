@@ -1,0 +1,110 @@
+// kdinfo as a user runs it: its JSON against compute_stats, --validate's verdicts, bad files.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "file_assembly.h"
+#include "format/tree_stats.h"
+#include "synthetic_tree.h"
+
+using namespace kdt;
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+
+namespace {
+
+struct Run {
+  int status;
+  std::string out, err;
+};
+
+Run run_kdinfo(const std::string& args, const test::TempDir& dir) {
+  const std::string out = dir.file("stdout"), err = dir.file("stderr");
+  const int rc = std::system((std::string(KDINFO_PATH) + " " + args + " >" + out + " 2>" + err).c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
+}
+
+}  // namespace
+
+TEST_CASE("kdinfo --json reports the tree's statistics", "[kdinfo]") {
+  test::TempDir dir;
+  const format::TreeData tree = test::synthetic_tree(7);
+  const std::string path = dir.file("t.kdt");
+  format::write_tree(path, tree);
+  const Run r = run_kdinfo(path + " --json", dir);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const format::TreeStats s = format::compute_stats(format::view_of(tree), tree.build_info.traversal_cost,
+                                                    tree.build_info.intersection_cost);
+  CHECK(j.at("triangles") == tree.triangles.size());
+  CHECK(j.at("nodes") == tree.nodes.size());
+  CHECK(j.at("leaves") == s.leaves);
+  CHECK(j.at("max_depth") == tree.scene.max_depth);
+  CHECK(j.at("sah_cost").get<double>() == Approx(s.sah_cost));
+  CHECK(j.at("costs_from") == "BUILD_INFO");
+  CHECK(j.at("sections").size() == 6);
+  CHECK(j.at("build").at("threads") == tree.build_info.threads);
+  CHECK(j.at("leaf_size_histogram").size() == 17);
+}
+
+TEST_CASE("kdinfo prints text, and defaults the costs without BUILD_INFO", "[kdinfo]") {
+  test::TempDir dir;
+  test::SyntheticOptions opt;
+  opt.build_info = false;
+  const format::TreeData tree = test::synthetic_tree(8, opt);
+  format::write_tree(dir.file("t.kdt"), tree);
+  const Run text = run_kdinfo(dir.file("t.kdt"), dir);
+  REQUIRE(text.status == 0);
+  CHECK_THAT(text.out, Contains("SAH model (K_T 1, K_I 1.5, defaults)"));
+  CHECK_THAT(text.out, Contains("no BUILD_INFO section"));
+  const auto j = nlohmann::json::parse(run_kdinfo(dir.file("t.kdt") + " --json", dir).out);
+  CHECK(j.at("sah_cost").get<double>() == Approx(format::compute_stats(format::view_of(tree), 1.0f, 1.5f).sah_cost));
+  CHECK(j.at("build").is_null());
+}
+
+TEST_CASE("kdinfo --validate passes a good file and fails a damaged one", "[kdinfo]") {
+  test::TempDir dir;
+  std::vector<unsigned char> file = format::serialize_tree(test::fixed_tree());
+  auto save = [&](const std::string& name) {
+    std::ofstream(dir.file(name), std::ios::binary).write(reinterpret_cast<const char*>(file.data()), std::streamsize(file.size()));
+    return dir.file(name);
+  };
+  const std::string good = save("good.kdt");
+  const Run ok = run_kdinfo(good + " --validate", dir);
+  CHECK(ok.status == 0);
+  CHECK_THAT(ok.out, Contains("pass  nodes") && Contains(good + ": valid"));
+
+  // A shared child with valid checksums: only the deep check can tell.
+  const auto d = test::directory_of(file);
+  const format::Node shared = format::Node::make_inner(format::kAxisX, 0.5f, 3);
+  std::memcpy(file.data() + d[1].offset + 2 * sizeof(format::Node), &shared, sizeof shared);
+  test::reseal(file);
+  const std::string bad = save("bad.kdt");
+  const Run fail = run_kdinfo(bad + " --validate", dir);
+  CHECK(fail.status == 1);
+  CHECK_THAT(fail.out, Contains("FAIL  nodes: section NODES: node 2: node 3 already has another parent"));
+  CHECK_THAT(fail.out, Contains("pass  references") && Contains("FAIL  depth: not run"));
+
+  const Run plain = run_kdinfo(bad, dir);
+  CHECK(plain.status == 1);
+  CHECK(plain.out.empty());
+  CHECK(plain.err == "kdinfo: " + bad + ": section NODES: node 2: node 3 already has another parent\n");
+}
+
+TEST_CASE("kdinfo on a missing or foreign file: one line naming it, exit 1", "[kdinfo]") {
+  test::TempDir dir;
+  const Run missing = run_kdinfo(dir.file("nope.kdt"), dir);
+  CHECK(missing.status == 1);
+  CHECK_THAT(missing.err, StartsWith("kdinfo: " + dir.file("nope.kdt") + ": cannot open"));
+  { std::ofstream(dir.file("text.kdt")) << "this is not a tree, but it is long enough to have a header of 64 bytes."; }
+  const Run foreign = run_kdinfo(dir.file("text.kdt"), dir);
+  CHECK(foreign.status == 1);
+  CHECK(foreign.err == "kdinfo: " + dir.file("text.kdt") + ": header: not a .kdt file (bad magic)\n");
+}

@@ -1,0 +1,200 @@
+// kdinfo: what is in a .kdt file and how good the tree is. Thin: format/ does the work.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "format/kdt_file.h"
+#include "format/tree_stats.h"
+
+namespace {
+
+using kdt::format::BuildInfo;
+using kdt::format::MappedTree;
+using kdt::format::TreeStats;
+
+constexpr float kDefaultTraversalCost = 1.0f;
+constexpr float kDefaultIntersectionCost = 1.5f;
+
+struct Report {
+  const MappedTree& tree;
+  TreeStats stats;
+  float traversal_cost, intersection_cost;
+  bool costs_from_file;
+};
+
+Report make_report(const MappedTree& tree) {
+  const BuildInfo* b = tree.view().build_info;
+  const float kt = b ? b->traversal_cost : kDefaultTraversalCost;
+  const float ki = b ? b->intersection_cost : kDefaultIntersectionCost;
+  return {tree, kdt::format::compute_stats(tree.view(), kt, ki), kt, ki, b != nullptr};
+}
+
+std::string version_of(const MappedTree& t) {
+  return std::to_string(t.header().version_major) + "." + std::to_string(t.header().version_minor);
+}
+
+double share(uint64_t part, uint64_t whole) { return whole ? double(part) / double(whole) : 0.0; }
+
+nlohmann::json to_json(const Report& r) {
+  const auto& v = r.tree.view();
+  const TreeStats& s = r.stats;
+  nlohmann::json j;
+  j["file"] = r.tree.path();
+  j["version"] = version_of(r.tree);
+  j["file_bytes"] = r.tree.file_size();
+  j["triangles"] = v.scene->triangle_count;
+  j["mesh_faces"] = v.scene->mesh_face_count;
+  j["nodes"] = s.nodes;
+  j["inner_nodes"] = s.inner_nodes;
+  j["leaves"] = s.leaves;
+  j["empty_leaves"] = s.empty_leaves;
+  j["empty_leaf_share"] = share(s.empty_leaves, s.leaves);
+  j["references"] = s.references;
+  j["references_per_triangle"] = s.references_per_triangle;
+  j["max_depth"] = s.max_depth;
+  j["recorded_max_depth"] = v.scene->max_depth;
+  j["mean_leaf_depth"] = s.mean_leaf_depth;
+  j["largest_leaf"] = s.largest_leaf;
+  j["leaf_size_histogram"] = s.leaf_size_histogram;  // bins 0..15, then 16 or more
+  j["sah_cost"] = s.sah_cost;
+  j["expected_traversals_per_ray"] = s.expected_traversals;
+  j["expected_intersections_per_ray"] = s.expected_intersections;
+  j["traversal_cost"] = r.traversal_cost;
+  j["intersection_cost"] = r.intersection_cost;
+  j["costs_from"] = r.costs_from_file ? "BUILD_INFO" : "defaults";
+  j["bytes_per_triangle"] = v.scene->triangle_count ? double(r.tree.file_size()) / v.scene->triangle_count : 0.0;
+  j["sections"] = nlohmann::json::array();
+  for (const auto& e : r.tree.sections())
+    j["sections"].push_back({{"kind", e.kind},
+                             {"name", kdt::format::section_name(e.kind)},
+                             {"offset", e.offset},
+                             {"bytes", e.size},
+                             {"optional", (e.flags & kdt::format::kSectionOptional) != 0}});
+  if (const BuildInfo* b = v.build_info) {
+    j["build"] = {{"traversal_cost", b->traversal_cost},
+                  {"intersection_cost", b->intersection_cost},
+                  {"empty_bonus", b->empty_bonus},
+                  {"max_leaf_size", b->max_leaf_size},
+                  {"max_depth_limit", b->max_depth_limit},
+                  {"threads", b->threads},
+                  {"build_seconds", b->build_seconds},
+                  {"sah_cost", b->sah_cost},
+                  {"dropped_degenerate", b->dropped_degenerate},
+                  {"leaf_count", b->leaf_count},
+                  {"empty_leaf_count", b->empty_leaf_count}};
+  } else {
+    j["build"] = nullptr;
+  }
+  return j;
+}
+
+std::string bytes_text(uint64_t n) {
+  char buf[64];
+  if (n < 10 * 1024) std::snprintf(buf, sizeof buf, "%llu B", (unsigned long long)n);
+  else if (n < 10 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f KiB", double(n) / 1024);
+  else std::snprintf(buf, sizeof buf, "%.1f MiB", double(n) / (1024 * 1024));
+  return buf;
+}
+
+void print_text(const Report& r) {
+  const auto& v = r.tree.view();
+  const TreeStats& s = r.stats;
+  const uint32_t tris = v.scene->triangle_count;
+  std::printf("%s: kd-tree, format %s, %s\n", r.tree.path().c_str(), version_of(r.tree).c_str(),
+              bytes_text(r.tree.file_size()).c_str());
+  std::printf("  triangles     %u (of %u mesh faces)\n", tris, v.scene->mesh_face_count);
+  std::printf("  nodes         %u: %u inner, %u leaves (%u empty, %.1f%%)\n", s.nodes, s.inner_nodes,
+              s.leaves, s.empty_leaves, 100 * share(s.empty_leaves, s.leaves));
+  std::printf("  references    %llu, %.3f per triangle, largest leaf %u\n",
+              (unsigned long long)s.references, s.references_per_triangle, s.largest_leaf);
+  std::printf("  leaf depth    max %u (recorded %u), mean %.2f\n", s.max_depth, v.scene->max_depth,
+              s.mean_leaf_depth);
+  std::printf("  scene box     [%g %g %g] - [%g %g %g]\n", v.scene->bounds_min[0], v.scene->bounds_min[1],
+              v.scene->bounds_min[2], v.scene->bounds_max[0], v.scene->bounds_max[1], v.scene->bounds_max[2]);
+
+  std::printf("sections\n");
+  for (const auto& e : r.tree.sections())
+    std::printf("  %-11s %12llu bytes  %7.2f B/triangle%s\n", kdt::format::section_name(e.kind),
+                (unsigned long long)e.size, tris ? double(e.size) / tris : 0.0,
+                (e.flags & kdt::format::kSectionOptional) ? "  (optional)" : "");
+  std::printf("  %-11s %12llu bytes  %7.2f B/triangle\n", "file", (unsigned long long)r.tree.file_size(),
+              tris ? double(r.tree.file_size()) / tris : 0.0);
+
+  std::printf("leaf sizes (references per leaf)\n");
+  uint64_t most = 1;
+  for (uint64_t h : s.leaf_size_histogram) most = std::max(most, h);
+  for (size_t k = 0; k < s.leaf_size_histogram.size(); ++k) {
+    const uint64_t h = s.leaf_size_histogram[k];
+    if (h == 0) continue;
+    const std::string label = k + 1 == s.leaf_size_histogram.size() ? std::to_string(k) + "+" : std::to_string(k);
+    std::printf("  %4s %10llu %6.2f%%  %s\n", label.c_str(), (unsigned long long)h, 100 * share(h, s.leaves),
+                std::string(size_t(40.0 * double(h) / double(most) + 0.5), '#').c_str());
+  }
+
+  std::printf("SAH model (K_T %g, K_I %g, %s)\n", r.traversal_cost, r.intersection_cost,
+              r.costs_from_file ? "from the build" : "defaults");
+  std::printf("  SAH cost                           %.3f\n", s.sah_cost);
+  std::printf("  expected traversal steps per ray   %.3f\n", s.expected_traversals);
+  std::printf("  expected intersections per ray     %.3f\n", s.expected_intersections);
+
+  if (const BuildInfo* b = v.build_info) {
+    std::printf("build\n");
+    std::printf("  costs         traversal %g, intersection %g, empty bonus %g\n", b->traversal_cost,
+                b->intersection_cost, b->empty_bonus);
+    std::printf("  limits        leaf size %u, depth %u\n", b->max_leaf_size, b->max_depth_limit);
+    std::printf("  time          %.3f s on %u threads\n", b->build_seconds, b->threads);
+    std::printf("  dropped       %u degenerate triangles\n", b->dropped_degenerate);
+    std::printf("  recorded      SAH cost %.3f, %u leaves (%u empty)\n", b->sah_cost, b->leaf_count,
+                b->empty_leaf_count);
+  } else {
+    std::printf("build           no BUILD_INFO section\n");
+  }
+}
+
+int validate(const std::string& path, bool json) {
+  const auto results = MappedTree::validate_all(path);
+  bool ok = true;
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& r : results) {
+    ok = ok && r.passed;
+    if (json) {
+      j.push_back({{"check", r.name}, {"passed", r.passed}, {"detail", r.detail}});
+    } else {
+      std::printf("%s  %s%s%s\n", r.passed ? "pass" : "FAIL", r.name.c_str(), r.passed ? "" : ": ",
+                  r.detail.c_str());
+    }
+  }
+  if (json)
+    std::cout << nlohmann::json{{"file", path}, {"valid", ok}, {"checks", j}}.dump(2) << "\n";
+  else
+    std::printf("%s: %s\n", path.c_str(), ok ? "valid" : "INVALID");
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"kdinfo: statistics and validation of a .kdt kd-tree file"};
+  std::string path;
+  bool json = false, deep = false;
+  app.add_option("file", path, "the .kdt file")->required();
+  app.add_flag("--json", json, "print a JSON object instead of text");
+  app.add_flag("--validate", deep, "run every check of the reader, print pass/fail per check; exit 1 on any failure");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (deep) return validate(path, json);
+    const MappedTree tree = MappedTree::open(path);
+    const Report report = make_report(tree);
+    if (json)
+      std::cout << to_json(report).dump(2) << "\n";
+    else
+      print_text(report);
+    return 0;
+  } catch (const kdt::format::FormatError& e) {
+    std::fprintf(stderr, "kdinfo: %s\n", e.what());
+    return 1;
+  }
+}
