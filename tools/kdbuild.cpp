@@ -1,0 +1,81 @@
+// kdbuild MESH -o OUT.kdt: builds the SAH kd-tree of a mesh and writes it.
+#include <CLI/CLI.hpp>
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "builder/build.h"
+#include "builder/progress_bar.h"
+#include "format/kdt_file.h"
+
+namespace {
+
+double peak_memory_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using kdt::builder::BuildOptions;
+  BuildOptions options;
+  std::string mesh_path, out_path;
+  bool quiet = false;
+
+  CLI::App app{"kdbuild: builds an SAH kd-tree with perfect splits (exact clipping) for a mesh "
+               "(OBJ, PLY, OFF, STL) and writes it as a .kdt file. The cost model: "
+               "cost(split) = K_T + K_I (P_L N_L + P_R N_R) (1 - bonus if a child is empty), "
+               "leaf cost = K_I N; a node becomes a leaf when no split is cheaper. See spec/BUILD.md."};
+  app.add_option("MESH", mesh_path, "input mesh (OBJ, PLY, OFF or STL)")->required();
+  app.add_option("-o,--output", out_path, "output .kdt file")->required();
+  app.add_option("--traversal-cost", options.traversal_cost, "K_T, cost of one traversal step")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--intersection-cost", options.intersection_cost, "K_I, cost of one ray/triangle test")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--empty-bonus", options.empty_bonus,
+                 "cost reduction of a split with an empty child (cost factor 1 - bonus)")
+      ->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
+  app.add_option("--leaf-size", options.max_leaf_size,
+                 "nodes with at most this many triangles are not split")->capture_default_str();
+  app.add_option("--max-depth", options.max_depth,
+                 "depth limit (root = 0); default -1 = round(8 + 1.3 log2 N)")
+      ->capture_default_str()->check(CLI::Range(-1, 255));
+  app.add_option("--threads", options.threads, "worker threads; 0 = all cores (the tree never depends on it)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_flag("--reproducible", options.reproducible,
+               "store 0 as build time and thread count, so that the file is byte-identical across runs");
+  app.add_flag("-q,--quiet", quiet, "no progress bar and no summary");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    kdt::builder::TriangleSoup soup = kdt::builder::load_mesh(mesh_path);
+    kdt::builder::BuildReport report;
+    kdt::format::TreeData tree;
+    {
+      kdt::builder::ProgressBar bar("kdbuild " + mesh_path, !quiet && isatty(STDERR_FILENO));
+      options.progress = [&bar](double fraction) { bar.update(fraction); };
+      tree = kdt::builder::build_tree(soup, options, &report);
+    }
+    kdt::format::write_tree(out_path, tree);
+    if (!quiet) {
+      const auto& s = tree.scene;
+      const auto& b = tree.build_info;
+      std::printf("kdbuild: %s -> %s: %u triangles (%u degenerate dropped), %u nodes, %u leaves "
+                  "(%u empty), depth %u, %.2f refs/triangle, SAH cost %.4f, %.3f s, peak memory %.0f MiB\n",
+                  mesh_path.c_str(), out_path.c_str(), s.triangle_count, report.dropped_degenerate,
+                  s.node_count, b.leaf_count, b.empty_leaf_count, s.max_depth,
+                  double(s.ref_count) / double(s.triangle_count), b.sah_cost, report.seconds,
+                  peak_memory_mib());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kdbuild: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
