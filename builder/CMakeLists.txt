@@ -1,0 +1,4 @@
+# builder/: mesh input (OpenMesh), exact clipping (CGAL), SAH sweep, parallel recursion (TBB).
+file(GLOB KDT_BUILDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(kdt_builder STATIC ${KDT_BUILDER_SOURCES})
+target_link_libraries(kdt_builder PUBLIC kdt_format PRIVATE kdt_warnings TBB::tbb CGAL::CGAL OpenMeshCore)

@@ -1,0 +1,121 @@
+// build_tree: drop degenerate triangles, build, lay out, add records, scene and build info.
+#include "builder/build.h"
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "builder/bfs_layout.h"
+#include "builder/degenerate.h"
+#include "builder/plucker_records.h"
+#include "builder/sweep_build.h"
+#include "format/tree_stats.h"
+
+namespace kdt::builder {
+
+format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& options,
+                            BuildReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  check_soup(soup);
+  const std::string& name = soup.source.empty() ? std::string("<in-memory mesh>") : soup.source;
+  std::optional<tbb::global_control> thread_limit;
+  if (options.threads > 0)
+    thread_limit.emplace(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
+  const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+
+  // Degenerate triangles: decided exactly, in parallel, kept in face order.
+  const size_t faces = soup.triangles.size();
+  std::vector<uint8_t> degenerate(faces);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, faces, 8192), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t f = r.begin(); f < r.end(); ++f) {
+      const auto& t = soup.triangles[f];
+      degenerate[f] = is_degenerate(soup.vertices[t[0]], soup.vertices[t[1]], soup.vertices[t[2]]);
+    }
+  });
+  std::vector<Triangle> tris;
+  std::vector<uint32_t> face_ids;
+  tris.reserve(faces);
+  face_ids.reserve(faces);
+  for (size_t f = 0; f < faces; ++f) {
+    if (degenerate[f]) continue;
+    const auto& t = soup.triangles[f];
+    tris.push_back({soup.vertices[t[0]], soup.vertices[t[1]], soup.vertices[t[2]]});
+    face_ids.push_back(uint32_t(f));
+  }
+  std::vector<uint8_t>().swap(degenerate);
+  const uint32_t dropped = uint32_t(faces - tris.size());
+  if (tris.empty())
+    throw InputError(name + ": all " + std::to_string(faces) + " triangles have zero area");
+
+  Box3f box;
+  box.lo = box.hi = tris[0][0];
+  for (const Triangle& t : tris)
+    for (const Vec3f& v : t)
+      for (int k = 0; k < 3; ++k) {
+        box.lo[k] = std::min(box.lo[k], v[k]);
+        box.hi[k] = std::max(box.hi[k], v[k]);
+      }
+
+  SweepParams params;
+  params.cost = {double(options.traversal_cost), double(options.intersection_cost),
+                 double(options.empty_bonus)};
+  params.max_leaf_size = options.max_leaf_size;
+  const int depth_limit = options.max_depth >= 0 ? options.max_depth : default_max_depth(tris.size());
+  params.max_depth = std::min(depth_limit, int(format::kMaxTreeDepth));
+  params.progress = options.progress;
+  std::unique_ptr<TmpNode> root = sweep_build(tris, box, params);
+  LayoutResult layout = bfs_layout(*root);
+  root.reset();
+
+  format::TreeData data;
+  format::SceneInfo& scene = data.scene;
+  for (int k = 0; k < 3; ++k) {
+    scene.bounds_min[k] = box.lo[k];
+    scene.bounds_max[k] = box.hi[k];
+    scene.frame_origin[k] = float(0.5 * (double(box.lo[k]) + double(box.hi[k])));
+  }
+  const std::array<float, 3> origin = {scene.frame_origin[0], scene.frame_origin[1], scene.frame_origin[2]};
+  data.triangles.resize(tris.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t < r.end(); ++t)
+      data.triangles[t] = make_record(tris[t][0], tris[t][1], tris[t][2], origin);
+  });
+  scene.node_count = uint32_t(layout.nodes.size());
+  scene.ref_count = uint32_t(layout.leaf_refs.size());
+  scene.triangle_count = uint32_t(tris.size());
+  scene.max_depth = layout.max_depth;
+  scene.mesh_face_count = uint32_t(faces);
+  data.nodes = std::move(layout.nodes);
+  data.leaf_refs = std::move(layout.leaf_refs);
+  if (dropped > 0) data.face_ids = std::move(face_ids);  // empty = identity
+
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  format::BuildInfo& info = data.build_info;
+  data.has_build_info = true;
+  info.traversal_cost = options.traversal_cost;
+  info.intersection_cost = options.intersection_cost;
+  info.empty_bonus = options.empty_bonus;
+  info.max_leaf_size = options.max_leaf_size;
+  info.max_depth_limit = uint32_t(params.max_depth);
+  info.threads = options.reproducible ? 0u : uint32_t(threads);
+  info.build_seconds = options.reproducible ? 0.0 : seconds;
+  info.sah_cost = format::compute_stats(format::view_of(data), options.traversal_cost,
+                                        options.intersection_cost).sah_cost;
+  info.dropped_degenerate = dropped;
+  info.leaf_count = layout.leaf_count;
+  info.empty_leaf_count = layout.empty_leaf_count;
+  if (report) {
+    report->input_triangles = uint32_t(faces);
+    report->dropped_degenerate = dropped;
+    report->seconds = seconds;
+  }
+  return data;
+}
+
+}  // namespace kdt::builder

@@ -1,0 +1,44 @@
+// From triangles to a tree ready to write: the builder's public entry point.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+
+#include "builder/triangle_soup.h"
+#include "format/kdt_file.h"
+
+namespace kdt::builder {
+
+// Defaults are documented in spec/BUILD.md and `kdbuild --help`.
+struct BuildOptions {
+  float traversal_cost = 1.0f;     // K_T of the SAH
+  float intersection_cost = 1.5f;  // K_I of the SAH, per triangle
+  float empty_bonus = 0.8f;        // cost factor (1 - bonus) when one child is empty
+  uint32_t max_leaf_size = 1;      // nodes with at most this many triangles are not split
+  int max_depth = -1;              // -1: 8 + 1.3 log2 N (rounded)
+  int threads = 0;                 // 0: all cores; the tree never depends on it
+  // Store 0 for BuildInfo::build_seconds and ::threads, the only bytes of the file that depend
+  // on the run rather than on the input: the file is then byte-identical across runs.
+  bool reproducible = false;
+  // Called from time to time with the fraction of work done (0..1); may be empty.
+  std::function<void(double)> progress;
+};
+
+inline int default_max_depth(size_t triangle_count) {
+  return int(std::lround(8.0 + 1.3 * std::log2(double(triangle_count > 1 ? triangle_count : 1))));
+}
+
+struct BuildReport {
+  uint32_t input_triangles = 0;
+  uint32_t dropped_degenerate = 0;
+  double seconds = 0;
+};
+
+// Builds the SAH kd-tree with perfect splits and returns it in file layout (breadth-first nodes,
+// leaf references, Plücker records, face ids, scene and build info). Throws InputError if no
+// triangle is left after dropping degenerate ones.
+format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& options,
+                            BuildReport* report = nullptr);
+
+}  // namespace kdt::builder

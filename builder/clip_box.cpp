@@ -1,0 +1,170 @@
+// Sutherland–Hodgman clipping of a triangle against the six planes of a box, first in interval
+// arithmetic (CGAL::Interval_nt under upward rounding), and, when an interval comparison or the
+// final rounding to float is uncertain, again with exact rationals: CGAL's filtered-exact pattern.
+#include "builder/clip_box.h"
+
+#include <CGAL/Exact_rational.h>
+#include <CGAL/FPU.h>
+#include <CGAL/Interval_nt.h>
+#include <CGAL/Uncertain.h>
+
+#include <cmath>
+#include <limits>
+
+namespace kdt::builder {
+namespace {
+
+constexpr int kMaxVertices = 12;  // a triangle clipped by 6 planes has at most 9 vertices
+
+template <class FT>
+struct Point {
+  FT x[3];
+};
+
+bool on_plane(const CGAL::Interval_nt<false>& x, const CGAL::Interval_nt<false>& c) {
+  return x.is_point() && c.is_point() && x.inf() == c.inf();
+}
+bool on_plane(const CGAL::Exact_rational& x, const CGAL::Exact_rational& c) { return x == c; }
+
+// Keeps the part of polygon IN (N vertices) with coordinate AXIS >= C (ABOVE) or <= C.
+// Comparisons with Interval_nt throw Uncertain_conversion_exception when undecidable.
+template <class FT>
+int clip_plane(const Point<FT>* in, int n, Point<FT>* out, int axis, const FT& c, bool above) {
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const Point<FT>& p = in[i];
+    const Point<FT>& q = in[i + 1 == n ? 0 : i + 1];
+    const bool p_in = above ? bool(p.x[axis] >= c) : bool(p.x[axis] <= c);
+    const bool q_in = above ? bool(q.x[axis] >= c) : bool(q.x[axis] <= c);
+    if (p_in) out[m++] = p;
+    // One end strictly outside: the edge crosses the plane, unless the inside end lies on it
+    // (then the crossing is that end, kept on its own; computing it again would only blur it).
+    if (p_in != q_in && !on_plane((p_in ? p : q).x[axis], c)) {
+      const FT t = (c - p.x[axis]) / (q.x[axis] - p.x[axis]);
+      Point<FT> r;
+      for (int k = 0; k < 3; ++k) r.x[k] = k == axis ? c : p.x[k] + (q.x[k] - p.x[k]) * t;
+      out[m++] = r;
+    }
+  }
+  return m;
+}
+
+// Clips with the planes that cut the triangle (CUT: bit 2k = lower plane of axis k, 2k+1 upper).
+// Returns the vertex count; the vertices are in POLY.
+template <class FT>
+int clip_polygon(const Vec3f* v, const Box3f& box, unsigned cut, Point<FT>* poly) {
+  Point<FT> tmp[kMaxVertices];
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) poly[i].x[k] = FT(double(v[i][k]));
+  int n = 3;
+  for (int k = 0; k < 3 && n > 0; ++k) {
+    if (cut & (1u << (2 * k))) {
+      n = clip_plane(poly, n, tmp, k, FT(double(box.lo[k])), true);
+      for (int i = 0; i < n; ++i) poly[i] = tmp[i];
+    }
+    if (n > 0 && (cut & (2u << (2 * k)))) {
+      n = clip_plane(poly, n, tmp, k, FT(double(box.hi[k])), false);
+      for (int i = 0; i < n; ++i) poly[i] = tmp[i];
+    }
+  }
+  return n;
+}
+
+// Largest float <= d and smallest float >= d (correct under any rounding mode).
+float float_down(double d) {
+  float f = float(d);
+  if (double(f) > d) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float float_up(double d) {
+  float f = float(d);
+  if (double(f) < d) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// Interval pass. Returns false if empty; throws Uncertain_conversion_exception when a side test
+// cannot be decided.
+bool clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
+  using I = CGAL::Interval_nt<false>;
+  double min_inf[3], max_sup[3];
+  {
+    CGAL::Protect_FPU_rounding<true> rounding_upward;
+    Point<I> poly[kMaxVertices];
+    const int n = clip_polygon<I>(v, box, cut, poly);
+    if (n == 0) return false;
+    for (int k = 0; k < 3; ++k) {
+      min_inf[k] = std::numeric_limits<double>::infinity();
+      max_sup[k] = -std::numeric_limits<double>::infinity();
+      for (int i = 0; i < n; ++i) {
+        const I& x = poly[i].x[k];
+        min_inf[k] = std::min(min_inf[k], x.inf());
+        max_sup[k] = std::max(max_sup[k], x.sup());
+      }
+    }
+  }
+  // The exact minimum is >= min_inf, the maximum <= max_sup: rounding those outward is conservative
+  // (and at most an ulp or so looser than the exact float floor).
+  for (int k = 0; k < 3; ++k) {
+    out.lo[k] = float_down(min_inf[k]);
+    out.hi[k] = float_up(max_sup[k]);
+  }
+  return true;
+}
+
+bool clip_exact(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
+  using Q = CGAL::Exact_rational;
+  Point<Q> poly[kMaxVertices];
+  const int n = clip_polygon<Q>(v, box, cut, poly);
+  if (n == 0) return false;
+  for (int k = 0; k < 3; ++k) {
+    Q lo = poly[0].x[k], hi = poly[0].x[k];
+    for (int i = 1; i < n; ++i) {
+      if (poly[i].x[k] < lo) lo = poly[i].x[k];
+      if (poly[i].x[k] > hi) hi = poly[i].x[k];
+    }
+    // to_interval gives adjacent (or equal) doubles around the value; floats are doubles, so
+    // rounding the lower end down (the upper end up) gives the exact float floor (ceiling).
+    out.lo[k] = float_down(CGAL::to_interval(lo).first);
+    out.hi[k] = float_up(CGAL::to_interval(hi).second);
+  }
+  return true;
+}
+
+}  // namespace
+
+ClipCounters& clip_counters() {
+  thread_local ClipCounters counters;
+  return counters;
+}
+
+bool clip_bounds(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Box3f& box, Box3f& out) {
+  const Vec3f v[3] = {a, b, c};
+  // Exact float tests on the input vertices: which planes cut the triangle at all.
+  unsigned cut = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]});
+    if (hi < box.lo[k] || lo > box.hi[k]) return false;  // wholly outside one slab
+    if (lo < box.lo[k]) cut |= 1u << (2 * k);
+    if (hi > box.hi[k]) cut |= 2u << (2 * k);
+    out.lo[k] = lo;
+    out.hi[k] = hi;
+  }
+  if (cut == 0) return true;  // wholly inside: the vertex bounds are exact
+  ClipCounters& counters = clip_counters();
+  ++counters.calls;
+  bool nonempty;
+  try {
+    nonempty = clip_interval(v, box, cut, out);
+  } catch (const CGAL::Uncertain_conversion_exception&) {
+    ++counters.exact_fallbacks;
+    nonempty = clip_exact(v, box, cut, out);
+  }
+  if (!nonempty) return false;
+  for (int k = 0; k < 3; ++k) {  // already inside in exact terms; keeps the invariant explicit
+    out.lo[k] = std::max(out.lo[k], box.lo[k]);
+    out.hi[k] = std::min(out.hi[k], box.hi[k]);
+  }
+  return true;
+}
+
+}  // namespace kdt::builder

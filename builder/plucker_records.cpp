@@ -1,0 +1,47 @@
+#include "builder/plucker_records.h"
+
+#include <algorithm>
+
+namespace kdt::builder {
+namespace {
+
+using Vec3d = std::array<double, 3>;
+
+Vec3d relative(const Vec3f& p, const std::array<float, 3>& origin) {
+  // float - float is exact in double for the ranges a float holds.
+  return {double(p[0]) - origin[0], double(p[1]) - origin[1], double(p[2]) - origin[2]};
+}
+
+void store_line(const Vec3d& from, const Vec3d& to, float* out) {
+  // Canonical order: the lexicographically smaller endpoint first.
+  const bool flip = std::lexicographical_compare(to.begin(), to.end(), from.begin(), from.end());
+  const Vec3d& p = flip ? to : from;
+  const Vec3d& q = flip ? from : to;
+  const double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+  const double m[3] = {p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]};
+  const float sign = flip ? -1.0f : 1.0f;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = sign * float(d[k]);
+    out[3 + k] = sign * float(m[k]);
+  }
+}
+
+}  // namespace
+
+format::TriangleRecord make_record(const Vec3f& a, const Vec3f& b, const Vec3f& c,
+                                   const std::array<float, 3>& origin) {
+  const Vec3d v[3] = {relative(a, origin), relative(b, origin), relative(c, origin)};
+  format::TriangleRecord r{};
+  for (int i = 0; i < 3; ++i) store_line(v[i], v[(i + 1) % 3], r.edge[i]);
+  const double e1[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};
+  const double e2[3] = {v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]};
+  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                       e1[0] * e2[1] - e1[1] * e2[0]};
+  for (int k = 0; k < 3; ++k) {
+    r.v0[k] = float(v[0][k]);
+    r.normal[k] = float(n[k]);
+  }
+  return r;
+}
+
+}  // namespace kdt::builder

@@ -1,0 +1,314 @@
+// Per node: sweep the three sorted event lists for the cheapest plane (SAH), classify the
+// triangles, carry the events of one-sided triangles over in order, clip the straddling ones
+// exactly to each child box and merge their new, sorted events in. Subtrees run in parallel.
+#include "builder/sweep_build.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <atomic>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+
+#include "builder/events.h"
+
+namespace kdt::builder {
+namespace {
+
+// Sizes above which work is split between threads. They only decide how work is scheduled,
+// never what is computed: every result is the same as the sequential one.
+constexpr size_t kParallelSubtree = 1024;
+constexpr size_t kParallelAxes = 32768;
+constexpr size_t kParallelClip = 4096;
+
+enum Side : uint8_t { kBoth = 0, kLeft = 1, kRight = 2 };
+
+struct NodeWork {
+  Box3f box;
+  std::vector<uint32_t> ids;      // triangles of the node (indices into tris), ascending
+  std::vector<uint64_t> ev[3];    // sorted events per axis, local indices into ids
+};
+
+struct Split {
+  double cost = std::numeric_limits<double>::infinity();
+  int axis = -1;
+  float pos = 0;
+  bool planar_left = true;
+};
+
+class Builder {
+ public:
+  Builder(const std::vector<Triangle>& tris, const SweepParams& params)
+      : tris_(tris), params_(params), planar_(tris.size()) {
+    for (size_t t = 0; t < tris.size(); ++t) {
+      uint8_t mask = 0;
+      for (int k = 0; k < 3; ++k)
+        if (tris[t][0][k] == tris[t][1][k] && tris[t][1][k] == tris[t][2][k]) mask |= uint8_t(1u << k);
+      planar_[t] = mask;
+    }
+  }
+
+  std::unique_ptr<TmpNode> build(NodeWork& w, int depth, double weight) {
+    const uint32_t n = uint32_t(w.ids.size());
+    Split best;
+    if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) return make_leaf(w, weight);
+
+    NodeWork left, right;
+    split_node(w, best, left, right);
+    auto node = std::make_unique<TmpNode>();
+    node->axis = best.axis;
+    node->split = best.pos;
+    const double total = double(left.ids.size() + right.ids.size());
+    const double wl = total > 0 ? weight * double(left.ids.size()) / total : weight / 2;
+    const double wr = weight - wl;
+    if (n >= kParallelSubtree) {
+      tbb::parallel_invoke([&] { node->child[0] = build(left, depth + 1, wl); },
+                           [&] { node->child[1] = build(right, depth + 1, wr); });
+    } else {
+      node->child[0] = build(left, depth + 1, wl);
+      node->child[1] = build(right, depth + 1, wr);
+    }
+    return node;
+  }
+
+ private:
+  std::unique_ptr<TmpNode> make_leaf(NodeWork& w, double weight) {
+    auto leaf = std::make_unique<TmpNode>();
+    leaf->refs = std::move(w.ids);
+    for (auto& e : w.ev) std::vector<uint64_t>().swap(e);
+    report(weight);
+    return leaf;
+  }
+
+  void report(double weight) {
+    if (!params_.progress) return;
+    constexpr double kScale = 1e9;
+    const uint64_t add = uint64_t(weight * kScale);
+    const uint64_t done = done_.fetch_add(add) + add;
+    uint64_t next = next_report_.load();
+    if (done < next) return;
+    std::lock_guard lock(progress_mutex_);
+    if (done < next_report_.load()) return;
+    next_report_.store(done + uint64_t(kScale / 500));
+    params_.progress(std::min(1.0, double(done) / kScale));
+  }
+
+  Split find_split(const NodeWork& w) const {
+    if (!(half_area(w.box) > 0)) return {};  // a box without area: nothing to gain
+    Split per_axis[3];
+    const auto sweep_axis = [&](int k) { sweep(w, k, per_axis[k]); };
+    if (w.ids.size() >= kParallelAxes)
+      tbb::parallel_invoke([&] { sweep_axis(0); }, [&] { sweep_axis(1); }, [&] { sweep_axis(2); });
+    else
+      for (int k = 0; k < 3; ++k) sweep_axis(k);
+    Split best;  // ties go to the lower axis, as in a sequential sweep over x, y, z
+    for (const Split& s : per_axis)
+      if (s.cost < best.cost) best = s;
+    return best;
+  }
+
+  // Wald & Havran's sweep over the events of one axis. At each candidate position p:
+  // N_L = triangles with lower bound < p, N_R = upper bound > p, N_P = flat at p (planar).
+  // Planes on the node boundary are not candidates (they would not divide the node).
+  void sweep(const NodeWork& w, int k, Split& best) const {
+    const Box3f& box = w.box;
+    if (!(box.lo[k] < box.hi[k])) return;
+    const double dims[3] = {double(box.hi[0]) - double(box.lo[0]),
+                            double(box.hi[1]) - double(box.lo[1]),
+                            double(box.hi[2]) - double(box.lo[2])};
+    const double area = half_area(dims[0], dims[1], dims[2]);
+    const uint32_t lo_bits = order_bits(box.lo[k]), hi_bits = order_bits(box.hi[k]);
+    const std::vector<uint64_t>& ev = w.ev[k];
+    uint32_t n_left = 0, n_right = uint32_t(w.ids.size());
+    const size_t m = ev.size();
+    size_t i = 0;
+    while (i < m) {
+      const uint32_t pos_bits = event_pos_bits(ev[i]);
+      uint32_t ends = 0, planars = 0, starts = 0;
+      while (i < m && event_pos_bits(ev[i]) == pos_bits && event_type(ev[i]) == EventType::kEnd) ++ends, ++i;
+      while (i < m && event_pos_bits(ev[i]) == pos_bits && event_type(ev[i]) == EventType::kPlanar) ++planars, ++i;
+      while (i < m && event_pos_bits(ev[i]) == pos_bits && event_type(ev[i]) == EventType::kStart) ++starts, ++i;
+      n_right -= planars + ends;
+      if (pos_bits > lo_bits && pos_bits < hi_bits) {
+        const float p = from_order_bits(pos_bits);
+        double dl[3] = {dims[0], dims[1], dims[2]}, dr[3] = {dims[0], dims[1], dims[2]};
+        dl[k] = double(p) - double(box.lo[k]);
+        dr[k] = double(box.hi[k]) - double(p);
+        const double p_left = half_area(dl[0], dl[1], dl[2]) / area;
+        const double p_right = half_area(dr[0], dr[1], dr[2]) / area;
+        const double planar_left = params_.cost.split(p_left, p_right, n_left + planars, n_right);
+        const double planar_right = params_.cost.split(p_left, p_right, n_left, n_right + planars);
+        const bool left = planar_left <= planar_right;
+        const double cost = left ? planar_left : planar_right;
+        if (cost < best.cost) best = {cost, k, p, left};
+      }
+      n_left += starts + planars;
+    }
+  }
+
+  void split_node(NodeWork& w, const Split& s, NodeWork& left, NodeWork& right) {
+    const uint32_t n = uint32_t(w.ids.size());
+    const int k = s.axis;
+    const uint32_t p_bits = order_bits(s.pos);
+
+    // Classify. One-sided: bounds strictly below (above) the plane, or lying in it (planar
+    // triangles go to the side the sweep chose). Everything else touches the plane: both, and
+    // the exact clip below decides for each child.
+    std::vector<uint8_t> side(n, kBoth);
+    for (uint64_t e : w.ev[k]) {
+      const uint32_t l = event_local(e), pb = event_pos_bits(e);
+      switch (event_type(e)) {
+        case EventType::kEnd:
+          if (pb < p_bits) side[l] = kLeft;
+          break;
+        case EventType::kStart:
+          if (pb > p_bits) side[l] = kRight;
+          break;
+        case EventType::kPlanar:
+          if (pb < p_bits) side[l] = kLeft;
+          else if (pb > p_bits) side[l] = kRight;
+          else if (planar_[w.ids[l]] & (1u << k)) side[l] = s.planar_left ? kLeft : kRight;
+          break;
+      }
+    }
+
+    left.box = right.box = w.box;
+    left.box.hi[k] = s.pos;
+    right.box.lo[k] = s.pos;
+
+    // Clip the straddling triangles to both children.
+    std::vector<uint32_t> straddlers;
+    for (uint32_t l = 0; l < n; ++l)
+      if (side[l] == kBoth) straddlers.push_back(l);
+    const size_t ns = straddlers.size();
+    std::vector<Box3f> left_bounds(ns), right_bounds(ns);
+    std::vector<uint8_t> in_child(ns);  // bit 0: left, bit 1: right
+    const auto clip_range = [&](size_t begin, size_t end) {
+      for (size_t j = begin; j < end; ++j) {
+        const Triangle& t = tris_[w.ids[straddlers[j]]];
+        uint8_t bits = 0;
+        if (clip_bounds(t[0], t[1], t[2], left.box, left_bounds[j])) bits |= 1;
+        if (clip_bounds(t[0], t[1], t[2], right.box, right_bounds[j])) bits |= 2;
+        in_child[j] = bits;
+      }
+    };
+    if (ns >= kParallelClip)
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, ns, 512),
+                        [&](const tbb::blocked_range<size_t>& r) { clip_range(r.begin(), r.end()); });
+    else
+      clip_range(0, ns);
+
+    // Child indices, in the parent's order (so the carried-over events stay sorted).
+    constexpr uint32_t kNone = ~0u;
+    std::vector<uint32_t> left_index(n, kNone), right_index(n, kNone);
+    for (uint32_t l = 0, j = 0; l < n; ++l) {
+      bool to_left = side[l] == kLeft, to_right = side[l] == kRight;
+      if (side[l] == kBoth) {
+        to_left = in_child[j] & 1;
+        to_right = in_child[j] & 2;
+        ++j;
+      }
+      if (to_left) left_index[l] = uint32_t(left.ids.size()), left.ids.push_back(w.ids[l]);
+      if (to_right) right_index[l] = uint32_t(right.ids.size()), right.ids.push_back(w.ids[l]);
+    }
+
+    const auto events_of_axis = [&](int axis) {
+      // Carry over the events of one-sided triangles, in order, renumbered.
+      std::vector<uint64_t> kept[2];
+      size_t counts[2] = {0, 0};
+      for (uint64_t e : w.ev[axis]) {
+        const uint8_t sd = side[event_local(e)];
+        if (sd != kBoth) ++counts[sd - 1];
+      }
+      kept[0].reserve(counts[0]);
+      kept[1].reserve(counts[1]);
+      for (uint64_t e : w.ev[axis]) {
+        const uint32_t l = event_local(e);
+        if (side[l] == kLeft) kept[0].push_back(with_local(e, left_index[l]));
+        else if (side[l] == kRight) kept[1].push_back(with_local(e, right_index[l]));
+      }
+      std::vector<uint64_t>().swap(w.ev[axis]);
+      // New events of the clipped straddlers, sorted, merged in.
+      std::vector<uint64_t> fresh[2];
+      for (size_t j = 0; j < ns; ++j) {
+        const uint32_t l = straddlers[j];
+        if (in_child[j] & 1) add_events(left_bounds[j], axis, left_index[l], fresh[0]);
+        if (in_child[j] & 2) add_events(right_bounds[j], axis, right_index[l], fresh[1]);
+      }
+      NodeWork* child[2] = {&left, &right};
+      for (int c = 0; c < 2; ++c) {
+        std::sort(fresh[c].begin(), fresh[c].end());
+        std::vector<uint64_t>& out = child[c]->ev[axis];
+        out.resize(kept[c].size() + fresh[c].size());
+        std::merge(kept[c].begin(), kept[c].end(), fresh[c].begin(), fresh[c].end(), out.begin());
+      }
+    };
+    if (n >= kParallelAxes)
+      tbb::parallel_invoke([&] { events_of_axis(0); }, [&] { events_of_axis(1); },
+                           [&] { events_of_axis(2); });
+    else
+      for (int axis = 0; axis < 3; ++axis) events_of_axis(axis);
+    std::vector<uint32_t>().swap(w.ids);
+  }
+
+  static void add_events(const Box3f& b, int axis, uint32_t local, std::vector<uint64_t>& out) {
+    if (b.lo[axis] == b.hi[axis]) {
+      out.push_back(make_event(b.lo[axis], EventType::kPlanar, local));
+    } else {
+      out.push_back(make_event(b.lo[axis], EventType::kStart, local));
+      out.push_back(make_event(b.hi[axis], EventType::kEnd, local));
+    }
+  }
+
+  const std::vector<Triangle>& tris_;
+  const SweepParams& params_;
+  std::vector<uint8_t> planar_;  // bit k: the triangle lies in a plane x_k = const
+  std::atomic<uint64_t> done_{0}, next_report_{0};
+  std::mutex progress_mutex_;
+};
+
+}  // namespace
+
+std::unique_ptr<TmpNode> sweep_build(const std::vector<Triangle>& tris, const Box3f& root_box,
+                                     const SweepParams& params) {
+  if (tris.size() > kMaxLocalIndex) throw std::length_error("kdbuild: too many triangles");
+  Builder builder(tris, params);
+  NodeWork root;
+  root.box = root_box;
+  root.ids.resize(tris.size());
+  for (uint32_t t = 0; t < uint32_t(tris.size()); ++t) root.ids[t] = t;
+  // Root events: the triangles' bounds inside the root box (their vertex bounds when the box
+  // contains them), sorted once per axis. Keys are unique, so any sort gives the same order.
+  std::vector<Box3f> bounds(tris.size());
+  std::vector<uint8_t> inside(tris.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 4096),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t t = r.begin(); t < r.end(); ++t)
+                        inside[t] = clip_bounds(tris[t][0], tris[t][1], tris[t][2], root_box, bounds[t]);
+                    });
+  for (size_t t = 0; t < tris.size(); ++t)
+    if (!inside[t]) throw std::logic_error("sweep_build: a triangle lies outside the root box");
+  const auto root_events = [&](int axis) {
+    std::vector<uint64_t>& ev = root.ev[axis];
+    ev.reserve(2 * tris.size());
+    for (uint32_t t = 0; t < uint32_t(tris.size()); ++t) {
+      const Box3f& b = bounds[t];
+      if (b.lo[axis] == b.hi[axis]) {
+        ev.push_back(make_event(b.lo[axis], EventType::kPlanar, t));
+      } else {
+        ev.push_back(make_event(b.lo[axis], EventType::kStart, t));
+        ev.push_back(make_event(b.hi[axis], EventType::kEnd, t));
+      }
+    }
+    tbb::parallel_sort(ev.begin(), ev.end());
+  };
+  tbb::parallel_invoke([&] { root_events(0); }, [&] { root_events(1); }, [&] { root_events(2); });
+  std::vector<Box3f>().swap(bounds);
+  return builder.build(root, 0, 1.0);
+}
+
+}  // namespace kdt::builder

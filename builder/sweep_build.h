@@ -1,0 +1,29 @@
+// The SAH kd-tree recursion: Wald & Havran's O(N log N) event sweep with perfect splits.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "builder/clip_box.h"
+#include "builder/sah_cost.h"
+#include "builder/tmp_tree.h"
+
+namespace kdt::builder {
+
+using Triangle = std::array<Vec3f, 3>;
+
+struct SweepParams {
+  CostModel cost;
+  uint32_t max_leaf_size = 1;  // nodes with at most this many triangles become leaves
+  int max_depth = 0;           // nodes at this depth become leaves (root = 0)
+  std::function<void(double)> progress;  // fraction done, called from any thread, serialised
+};
+
+// Builds the tree over TRIS (non-degenerate) inside ROOT_BOX (which must contain them all).
+// Runs on the calling thread's TBB arena; the result does not depend on the number of threads.
+std::unique_ptr<TmpNode> sweep_build(const std::vector<Triangle>& tris, const Box3f& root_box,
+                                     const SweepParams& params);
+
+}  // namespace kdt::builder
