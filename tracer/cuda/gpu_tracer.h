@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "format/kdt_file.h"
+#include "tracer/camera.h"
 #include "tracer/core/ray.h"
 
 namespace kdt::tracer {
@@ -54,8 +55,8 @@ struct GpuKernelStats {
 };
 
 // A pinhole camera for device-side primary rays: pixel (x, y), row-major from the top-left,
-// gets origin `eye` and direction p00 + (x + 0.5) du + (y + 0.5) dv (not normalised), with the
-// given [tmin, tmax]. make_pinhole builds it like PROTOCOL.md's primary set.
+// gets origin `eye` and direction normalize(p00 + (x + 0.5) du + (y + 0.5) dv), with the given
+// [tmin, tmax]: tracer/camera.h's camera_rays() in float (directions agree to rounding).
 struct PinholeCamera {
   float eye[3] = {0, 0, 0};
   float p00[3] = {0, 0, -1};  // direction towards the top-left corner of the image
@@ -65,9 +66,8 @@ struct PinholeCamera {
   float tmin = 0;
   float tmax = __builtin_huge_valf();
 };
-// eye, look-at target, up vector, vertical field of view in degrees, image size.
-PinholeCamera make_pinhole(const float eye[3], const float target[3], const float up[3],
-                           float vfov_degrees, uint32_t width, uint32_t height);
+// The device form of tracer/camera.h's Camera (throws std::invalid_argument if degenerate).
+PinholeCamera make_pinhole(const Camera& camera);
 
 struct GpuTracerOptions {
   size_t batch_rays = size_t{1} << 21;  // rays per streamed batch (two batches in flight)

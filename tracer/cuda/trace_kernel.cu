@@ -27,10 +27,14 @@ struct CameraRays {
     const uint32_t pixel = first_pixel + i;
     const float x = float(pixel % cam.width) + 0.5f, y = float(pixel / cam.width) + 0.5f;
     Ray r;
-    for (int a = 0; a < 3; ++a) {
+    float len2 = 0.0f;
+    for (int a = 0; a < 3; ++a) {  // unrolled: constant indices, the arrays stay in registers
       r.o[a] = cam.eye[a];
       r.d[a] = cam.p00[a] + x * cam.du[a] + y * cam.dv[a];
+      len2 += r.d[a] * r.d[a];
     }
+    const float inv_len = 1.0f / sqrtf(len2);
+    for (int a = 0; a < 3; ++a) r.d[a] *= inv_len;
     r.tmin = cam.tmin;
     r.tmax = cam.tmax;
     return r;
