@@ -30,3 +30,10 @@ if(KDT_FUZZ)
   target_link_options(fuzz_reader PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_reader PRIVATE kdt_warnings)
 endif()
+
+# The same round trip on trees the builder made from real meshes.
+if(TARGET kdt_builder)
+  add_executable(test_format_built test_built_round_trip.cpp)
+  target_link_libraries(test_format_built PRIVATE kdt_test_support kdt_catch_main kdt_builder)
+  catch_discover_tests(test_format_built)
+endif()
