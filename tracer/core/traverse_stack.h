@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "tracer/core/intersection.h"
+#include "tracer/core/loads.h"
 #include "tracer/core/ray_setup.h"
 #include "tracer/core/slab.h"
 #include "tracer/core/tree_ref.h"
@@ -37,13 +38,13 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
   uint32_t node_index = 0;
   float t0 = root.t0, t1 = root.t1;
   for (;;) {
-    const format::Node* node = &tree.nodes[node_index];
-    while (!node->is_leaf()) {
-      const uint32_t axis = node->axis();
-      const float split = node->split;
+    format::Node node = load_node(&tree.nodes[node_index]);
+    while (!node.is_leaf()) {
+      const uint32_t axis = node.axis();
+      const float split = node.split;
       const float o = ray.o[int(axis)];
-      const uint32_t below = node->first_child(), above = below + 1;
-      if (ray.parallel[axis]) {
+      const uint32_t below = node.first_child(), above = below + 1;
+      if (select_axis(ray.parallel, axis)) {
         if (o < split) {
           node_index = below;
         } else if (o > split) {
@@ -53,8 +54,9 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
           node_index = below;
         }
       } else {
-        const float t_split = (split - o) * ray.inv_d[axis];
-        const bool positive = ray.inv_d[axis] > 0.0f;
+        const float inv_d = select_axis(ray.inv_d, axis);
+        const float t_split = (split - o) * inv_d;
+        const bool positive = inv_d > 0.0f;
         const uint32_t near_child = positive ? below : above;
         const uint32_t far_child = positive ? above : below;
         if (t_split > t1) {
@@ -67,15 +69,15 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
           t1 = t_split;
         }
       }
-      node = &tree.nodes[node_index];
+      node = load_node(&tree.nodes[node_index]);
     }
 
     // Leaf: test its triangles.
-    const uint32_t first = node->first_ref, count = node->ref_count();
+    const uint32_t first = node.first_ref, count = node.ref_count();
     for (uint32_t i = 0; i < count; ++i) {
-      const uint32_t record = tree.leaf_refs[first + i];
+      const uint32_t record = load_ref(&tree.leaf_refs[first + i]);
       Candidate c;
-      if (isect.intersect(tree.triangles[record], query.tmin, query.tmax, c)) {
+      if (isect.intersect(load_triangle(&tree.triangles[record]), query.tmin, query.tmax, c)) {
         c.record = record;
         if (query.accept(c)) return;
       }
