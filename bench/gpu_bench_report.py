@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""Helpers of scripts/gpu-bench (plain Python, no numpy): pull key=value fields out of tool logs,
+append result rows, print the markdown tables for bench/RESULTS.md.
+
+    gpu_bench_report.py kv LOG KEY
+    gpu_bench_report.py row MESH TRIANGLES SET BUILD_S GPU_LOG CPU_LOG COMPARE_LOG COMPARE_STATUS
+    gpu_bench_report.py scaling MESH SET GPUS SINGLE_LOG MULTI_LOG IDENTICAL
+    gpu_bench_report.py table ROWS_TSV SCALING_TSV CARD DRIVER CPU THREADS DATE REPEATS
+"""
+import csv
+import os
+import shlex
+import sys
+
+ROW_KEYS = ["mesh", "triangles", "set", "rays", "gpu_mrays", "gpu_kernel_ms", "gpu_upload_ms",
+            "cpu_mrays", "same_prim_pct", "same_hit_miss_pct", "max_rel_t", "agree", "build_s"]
+SCALING_KEYS = ["mesh", "set", "gpus", "single_mrays", "total_mrays", "efficiency", "identical"]
+
+
+def fields(path):
+    """Every key=value of every line of PATH; later lines win (values may be quoted)."""
+    out = {}
+    try:
+        lines = open(path, errors="replace").read().splitlines()
+    except OSError:
+        return out
+    for line in lines:
+        if "=" not in line:
+            continue
+        try:
+            parts = shlex.split(line)
+        except ValueError:
+            continue
+        for p in parts:
+            k, sep, v = p.partition("=")
+            if sep and k and " " not in k:
+                out[k] = v
+    return out
+
+
+def num(s, fmt):
+    try:
+        return fmt.format(float(s))
+    except (TypeError, ValueError):
+        return s or "-"
+
+
+def tsv_line(values):
+    return "\t".join(str(v).replace("\t", " ") for v in values)
+
+
+def cmd_row(mesh, triangles, set_name, build_s, gpu_log, cpu_log, compare_log, status):
+    g, c, k = fields(gpu_log), fields(cpu_log), fields(compare_log)
+    agree = "yes" if status == "0" else f"NO (rc {status})"
+    print(tsv_line([mesh, triangles, set_name, g.get("rays", ""), g.get("mrays_per_s", ""),
+                    g.get("kernel_ms", g.get("trace_ms", "")), g.get("upload_ms", ""),
+                    c.get("mrays_per_s", ""), k.get("same_prim_pct", ""),
+                    k.get("same_hit_miss_pct", ""), k.get("max_rel_t", ""), agree, build_s]))
+
+
+def cmd_scaling(mesh, set_name, gpus, single_log, multi_log, identical):
+    # End-to-end dispatch rates on both sides (kdtrace prints DispatchReport::key_values()).
+    s, m = fields(single_log), fields(multi_log)
+    single = s.get("total_mrays_per_s", s.get("mrays_per_s", ""))
+    total = m.get("total_mrays_per_s", m.get("mrays_per_s", ""))
+    try:
+        eff = f"{float(total) / (int(gpus) * float(single)):.3f}"
+    except (ValueError, ZeroDivisionError):
+        eff = ""
+    print(tsv_line([mesh, set_name, gpus, single, total, eff, identical]))
+
+
+def cmd_table(rows_path, scaling_path, card, driver, cpu, threads, date, repeats):
+    rows = list(csv.DictReader(open(rows_path), delimiter="\t"))
+    print(f"### GPU and CPU tracing, {card} (driver {driver}), {date}")
+    print()
+    print(f"GPU: kernel only, median of {repeats} runs after warm-up, rays resident (upload shown "
+          f"apart). CPU: {cpu}, {threads} threads. Agreement: the GPU's hits against the CPU "
+          "tracer's: same primitive (ao: same hit/miss answer), and the largest relative distance "
+          "error where the primitive is the same.")
+    print()
+    print("| mesh | triangles | set | rays | GPU Mrays/s | GPU kernel ms | upload ms | CPU Mrays/s "
+          "| same prim % | same hit/miss % | max rel t err | agree | card | date |")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|")
+    for r in rows:
+        print(f"| {r['mesh']} | {r['triangles'] or '-'} | {r['set']} | {r['rays'] or '-'} | "
+              f"{num(r['gpu_mrays'], '{:.1f}')} | {num(r['gpu_kernel_ms'], '{:.3f}')} | "
+              f"{num(r['gpu_upload_ms'], '{:.2f}')} | {num(r['cpu_mrays'], '{:.1f}')} | "
+              f"{r['same_prim_pct'] or '-'} | {r['same_hit_miss_pct'] or '-'} | "
+              f"{r['max_rel_t'] or '-'} | {r['agree']} | {card} | {date} |")
+    if os.path.exists(scaling_path):
+        print()
+        print("Multi-GPU: kdtrace --devices all against --devices 0, end to end (copies included).")
+        print()
+        print("| mesh | set | GPUs | one GPU Mrays/s | all GPUs Mrays/s | efficiency total/(n x single) "
+              "| hits identical | card | date |")
+        print("|---|---|---:|---:|---:|---:|---|---|---|")
+        for r in csv.DictReader(open(scaling_path), delimiter="\t"):
+            print(f"| {r['mesh']} | {r['set']} | {r['gpus']} | {num(r['single_mrays'], '{:.1f}')} | "
+                  f"{num(r['total_mrays'], '{:.1f}')} | {r['efficiency'] or '-'} | "
+                  f"{r['identical']} | {card} | {date} |")
+
+
+def main(argv):
+    commands = {"kv": (2, lambda log, key: print(fields(log).get(key, ""))),
+                "row": (8, cmd_row), "scaling": (6, cmd_scaling), "table": (8, cmd_table),
+                "header": (1, lambda which: print(tsv_line(ROW_KEYS if which == "rows" else SCALING_KEYS)))}
+    if len(argv) < 2 or argv[1] not in commands or len(argv) - 2 != commands[argv[1]][0]:
+        print(__doc__, file=sys.stderr)
+        return 2
+    commands[argv[1]][1](*argv[2:])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
