@@ -9,6 +9,12 @@ if(KDT_HAVE_CUDA)
   add_library(kdt_tracer_cuda STATIC ${KDT_TRACER_CUDA_SOURCES})
   target_include_directories(kdt_tracer_cuda PRIVATE ${CMAKE_SOURCE_DIR})
   target_link_libraries(kdt_tracer_cuda PUBLIC CUDA::cudart_static PRIVATE kdt_warnings)
+  # No a*b+c contraction by default: the kernel then rounds exactly as the CPU build of the same
+  # core (IEEE float, no FMA), so GPU and CPU hits agree bit for bit and any difference is a bug.
+  option(KDT_CUDA_FMAD "Let nvcc fuse multiply-adds in the kernel (faster; hits differ from the CPU's in the last bits)" OFF)
+  if(NOT KDT_CUDA_FMAD)
+    target_compile_options(kdt_tracer_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--fmad=false>)
+  endif()
   target_compile_definitions(kdt_tracer PUBLIC KDT_HAVE_CUDA=1)
   target_link_libraries(kdt_tracer PUBLIC kdt_tracer_cuda)
 endif()

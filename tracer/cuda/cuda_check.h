@@ -23,6 +23,3 @@ namespace kdt::tracer::cuda {
     if (kdt_cuda_status_ != cudaSuccess)                                            \
       ::kdt::tracer::cuda::throw_cuda_error(kdt_cuda_status_, #call, __FILE__, __LINE__); \
   } while (0)
-
-// After a kernel launch: launch-configuration errors show only through cudaGetLastError.
-#define KDT_CUDA_CHECK_LAUNCH(what) KDT_CUDA_CHECK(cudaGetLastError())

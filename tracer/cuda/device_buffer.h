@@ -26,7 +26,7 @@ namespace kdt::tracer::cuda {
 }
 
 // Device memory (cudaMalloc: 256-byte aligned, enough for the float4 and uint2 loads) and
-// page-locked host memory (cudaMallocHost: for asynchronous copies that overlap kernels).
+// page-locked host memory (cudaHostAlloc: for asynchronous copies that overlap kernels).
 struct DeviceMemory {
   static constexpr const char* kKind = "device";
   static cudaError_t allocate(void** p, size_t bytes) { return cudaMalloc(p, bytes); }
@@ -34,7 +34,10 @@ struct DeviceMemory {
 };
 struct PinnedMemory {
   static constexpr const char* kKind = "pinned host";
-  static cudaError_t allocate(void** p, size_t bytes) { return cudaMallocHost(p, bytes); }
+  // Portable: pinned for every device, whichever thread or device a back end traces from.
+  static cudaError_t allocate(void** p, size_t bytes) {
+    return cudaHostAlloc(p, bytes, cudaHostAllocPortable);
+  }
   static void release(void* p) { (void)cudaFreeHost(p); }
 };
 
