@@ -1,0 +1,66 @@
+// Independent reference for the tracer tests: brute force over every triangle of the soup (not the
+// tree, not the Plücker records), Möller-Trumbore in double precision on the float inputs.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "builder/triangle_soup.h"
+#include "tracer/core/ray.h"
+
+namespace kdt::test {
+
+struct RefHit {
+  double t;
+  uint32_t prim;
+  double u, v;
+  double margin;  // min(u, v, 1 - u - v): how far inside the triangle (barycentric units)
+};
+
+// Every crossing of a ray's line with a triangle at any t (margin down to -1e-6, so that near
+// misses are seen too), sorted by t.
+class ReferenceTracer {
+ public:
+  explicit ReferenceTracer(const builder::TriangleSoup& soup);
+  std::vector<RefHit> hits(const tracer::Ray& ray) const;
+
+ private:
+  using V = std::array<double, 3>;
+  struct Tri {
+    V v0, e1, e2;
+  };
+  std::vector<Tri> tris_;
+};
+
+// Tolerances of the comparison (stated in the tests' report):
+//  - a reference hit whose margin is below kGrazeMargin passes within float rounding of an edge:
+//    the tracer may take it or not;
+//  - distances: |t - t_ref| <= kDistanceTol * (t_ref + D / |d|), D the scene diagonal; the same
+//    bound decides whether two candidates are "tied" (either one may be reported).
+inline constexpr double kGrazeMargin = 1e-5;
+inline constexpr double kDistanceTol = 1e-5;
+
+struct Agreement {
+  size_t rays = 0;
+  size_t hits = 0;            // rays the reference hits (solidly, in range)
+  size_t same_answer = 0;     // same primitive (or both miss) as the reference's nearest
+  size_t ties = 0;            // of those: another triangle at exactly the same distance
+  size_t tolerated = 0;       // different, but within the tolerances above
+  size_t failures = 0;
+  double max_distance_error = 0;  // max |t - t_ref| / (t_ref + D/|d|) over hits
+  std::vector<std::string> examples;  // the first failures, described
+  std::vector<std::string> tolerated_examples;
+
+  double same_fraction() const { return rays ? double(same_answer) / double(rays) : 1.0; }
+  std::string summary() const;
+};
+
+// Checks closest-hit (or any-hit, for OCCLUSION) results against the reference.
+Agreement compare_to_reference(const builder::TriangleSoup& soup, double scene_diagonal,
+                               std::span<const tracer::Ray> rays, std::span<const tracer::Hit> hits,
+                               bool occlusion);
+
+}  // namespace kdt::test

@@ -1,0 +1,76 @@
+// The tracer against the brute-force fp64 reference, on real meshes, with random rays and with
+// the benchmark ray sets of PROTOCOL.md (generated in-process, subsampled for the reference).
+#include <catch2/catch.hpp>
+
+#include "builder/triangle_soup.h"
+#include "median_tree.h"
+#include "test_meshes.h"
+#include "test_rays.h"
+#include "trace_helpers.h"
+#include "tracer/ray_sets.h"
+
+using namespace kdt;
+using namespace kdt::test;
+
+namespace {
+
+std::vector<std::string> meshes() {
+  if (kSanitized) return {"bunny_res4.ply", "spot.ply"};
+  return {"bunny_res4.ply", "spot.ply", "teapot.ply"};
+}
+
+std::vector<tracer::Ray> every_nth(const std::vector<tracer::Ray>& rays, size_t n) {
+  std::vector<tracer::Ray> out;
+  for (size_t i = 0; i < rays.size(); i += n) out.push_back(rays[i]);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("single-leaf tree matches the reference") {
+  const auto soup = builder::load_mesh(mesh_path("bunny_res4.ply"));
+  const auto tree = single_leaf_tree(soup);
+  check_against_reference(soup, tree, rays_from_outside(tree.scene, 500, 1), false);
+  check_against_reference(soup, tree, rays_from_inside(tree.scene, 500, 2), false);
+}
+
+TEST_CASE("median-split trees match the reference on random rays") {
+  const size_t n = kSanitized ? 200 : 1000;
+  for (const auto& name : meshes()) {
+    SECTION(name) {
+      const auto soup = builder::load_mesh(mesh_path(name));
+      for (uint32_t leaf : {1u, 6u}) {
+        const auto tree = median_tree(soup, {leaf, 32});
+        INFO(name << " max_leaf " << leaf << " depth " << tree.scene.max_depth);
+        check_against_reference(soup, tree, rays_from_outside(tree.scene, n, 3), false);
+        check_against_reference(soup, tree, rays_from_inside(tree.scene, n, 4), false);
+        check_against_reference(soup, tree, rays_from_outside(tree.scene, n, 5), true);
+        check_against_reference(soup, tree, rays_from_inside(tree.scene, n, 6), true);
+      }
+    }
+  }
+}
+
+TEST_CASE("benchmark ray sets match the reference (subsampled)") {
+  for (const auto& name : meshes()) {
+    SECTION(name) {
+      const auto soup = builder::load_mesh(mesh_path(name));
+      const auto tree = median_tree(soup, {2, 32});
+      const auto view = format::view_of(tree);
+      tracer::BenchmarkRaySets sets;
+      if (kSanitized) {
+        sets.primary = tracer::camera_rays(tracer::default_camera(tree.scene, 64, 64));
+        const auto hits = trace(tree, sets.primary);
+        const float ao_tmax = float(0.1 * tracer::scene_diagonal(tree.scene));
+        sets.diffuse = tracer::bounce_rays(view, sets.primary, hits, 2000, tracer::kDiffuseSeed, INFINITY);
+        sets.ao = tracer::bounce_rays(view, sets.primary, hits, 2000, tracer::kAoSeed, ao_tmax);
+      } else {
+        sets = tracer::make_benchmark_rays(view);
+      }
+      const size_t stride = kSanitized ? 11 : 401;
+      check_against_reference(soup, tree, every_nth(sets.primary, stride), false);
+      check_against_reference(soup, tree, every_nth(sets.diffuse, stride), false);
+      check_against_reference(soup, tree, every_nth(sets.ao, stride), true);
+    }
+  }
+}

@@ -1,0 +1,71 @@
+// The .rays and .hits files of the benchmark protocol (shared/bench/PROTOCOL.md), little-endian:
+// 8-byte magic, uint64 count, then 32-byte Ray or 16-byte Hit records (the in-memory layouts).
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tracer/core/ray.h"
+
+namespace kdt::tracer {
+
+// Every problem with a rays/hits file; the message names the file and the problem.
+class RayFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr char kRaysMagic[8] = {'K', 'D', 'T', 'R', 'A', 'Y', 'S', '1'};
+inline constexpr char kHitsMagic[8] = {'K', 'D', 'T', 'H', 'I', 'T', 'S', '1'};
+inline constexpr uint64_t kRayFileHeaderBytes = 16;
+
+// Reads a rays file in ranges (streaming: ray sets need not fit in memory at once). Opening
+// checks the magic and that the file size matches the count exactly.
+class RaysReader {
+ public:
+  explicit RaysReader(const std::string& path);
+  ~RaysReader();
+  RaysReader(const RaysReader&) = delete;
+  RaysReader& operator=(const RaysReader&) = delete;
+
+  uint64_t count() const { return count_; }
+  const std::string& path() const { return path_; }
+  // Reads rays [first, first + out.size()) into OUT.
+  void read(uint64_t first, std::span<Ray> out);
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  uint64_t count_ = 0;
+};
+
+std::vector<Ray> read_rays(const std::string& path);
+std::vector<Hit> read_hits(const std::string& path);
+
+// Writes a hits file of COUNT records in pieces, to PATH.tmp.<pid>, renamed onto PATH by
+// commit(); destroyed uncommitted (an error midway), it removes the temporary file.
+class HitsWriter {
+ public:
+  HitsWriter(const std::string& path, uint64_t count);
+  ~HitsWriter();
+  HitsWriter(const HitsWriter&) = delete;
+  HitsWriter& operator=(const HitsWriter&) = delete;
+
+  void append(std::span<const Hit> hits);
+  void commit();  // throws unless exactly COUNT hits were appended
+
+ private:
+  std::string path_, temp_;
+  std::FILE* file_ = nullptr;
+  uint64_t count_ = 0, written_ = 0;
+};
+
+// Whole-file writers (temporary file + rename).
+void write_rays(const std::string& path, std::span<const Ray> rays);
+void write_hits(const std::string& path, std::span<const Hit> hits);
+
+}  // namespace kdt::tracer
