@@ -14,7 +14,8 @@ import sys
 
 ROW_KEYS = ["mesh", "triangles", "set", "rays", "gpu_mrays", "gpu_kernel_ms", "gpu_upload_ms",
             "cpu_mrays", "same_prim_pct", "same_hit_miss_pct", "max_rel_t", "agree", "build_s"]
-SCALING_KEYS = ["mesh", "set", "gpus", "single_mrays", "total_mrays", "efficiency", "identical"]
+SCALING_KEYS = ["mesh", "set", "gpus", "single_kernel_mrays", "single_mrays", "total_mrays",
+                "efficiency", "identical"]
 
 
 def fields(path):
@@ -59,15 +60,21 @@ def cmd_row(mesh, triangles, set_name, build_s, gpu_log, cpu_log, compare_log, s
 
 
 def cmd_scaling(mesh, set_name, gpus, single_log, multi_log, identical):
-    # End-to-end dispatch rates on both sides (kdtrace prints DispatchReport::key_values()).
+    # The multi-GPU run is timed end to end (kdtrace: median wall time of trace_dispatched, copies
+    # included); its single-GPU counterpart is upload + kernel + download of one GPU's run.
     s, m = fields(single_log), fields(multi_log)
-    single = s.get("total_mrays_per_s", s.get("mrays_per_s", ""))
-    total = m.get("total_mrays_per_s", m.get("mrays_per_s", ""))
+    kernel_only = s.get("mrays_per_s", "")
+    total = m.get("mrays_per_s", "")
+    try:
+        ms = float(s["trace_ms"]) + float(s.get("upload_ms", 0)) + float(s.get("download_ms", 0))
+        single = f"{float(s['rays']) / (ms * 1e3):.1f}"
+    except (KeyError, ValueError, ZeroDivisionError):
+        single = ""
     try:
         eff = f"{float(total) / (int(gpus) * float(single)):.3f}"
     except (ValueError, ZeroDivisionError):
         eff = ""
-    print(tsv_line([mesh, set_name, gpus, single, total, eff, identical]))
+    print(tsv_line([mesh, set_name, gpus, kernel_only, single, total, eff, identical]))
 
 
 def cmd_table(rows_path, scaling_path, card, driver, cpu, threads, date, repeats):
@@ -90,13 +97,16 @@ def cmd_table(rows_path, scaling_path, card, driver, cpu, threads, date, repeats
               f"{r['max_rel_t'] or '-'} | {r['agree']} | {card} | {date} |")
     if os.path.exists(scaling_path):
         print()
-        print("Multi-GPU: kdtrace --devices all against --devices 0, end to end (copies included).")
+        print("Multi-GPU: kdtrace --devices all (median wall time of the dispatch, copies included) "
+              "against --devices 0 (kernel only; and upload + kernel + download, the single rate "
+              "of the efficiency).")
         print()
-        print("| mesh | set | GPUs | one GPU Mrays/s | all GPUs Mrays/s | efficiency total/(n x single) "
-              "| hits identical | card | date |")
-        print("|---|---|---:|---:|---:|---:|---|---|---|")
+        print("| mesh | set | GPUs | one GPU kernel Mrays/s | one GPU with copies Mrays/s | all GPUs Mrays/s "
+              "| efficiency total/(n x single) | hits identical | card | date |")
+        print("|---|---|---:|---:|---:|---:|---:|---|---|---|")
         for r in csv.DictReader(open(scaling_path), delimiter="\t"):
-            print(f"| {r['mesh']} | {r['set']} | {r['gpus']} | {num(r['single_mrays'], '{:.1f}')} | "
+            print(f"| {r['mesh']} | {r['set']} | {r['gpus']} | {num(r['single_kernel_mrays'], '{:.1f}')} | "
+                  f"{num(r['single_mrays'], '{:.1f}')} | "
                   f"{num(r['total_mrays'], '{:.1f}')} | {r['efficiency'] or '-'} | "
                   f"{r['identical']} | {card} | {date} |")
 
