@@ -1,0 +1,7 @@
+# Builder tests: exact clipping, no lost triangles (CGAL oracle), SAH against a brute-force
+# builder, determinism across thread counts, input errors.
+file(GLOB KDT_BUILDER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(tests_builder ${KDT_BUILDER_TEST_SOURCES})
+# kdt_catch_main directly too: an OBJECT library's objects do not travel through an INTERFACE one.
+target_link_libraries(tests_builder PRIVATE kdt_test_support kdt_catch_main kdt_builder CGAL::CGAL TBB::tbb)
+catch_discover_tests(tests_builder)

@@ -1,0 +1,97 @@
+#include "exact_oracle.h"
+
+#include <variant>
+
+#include "builder/triangle_soup.h"
+
+namespace kdt::test {
+
+std::optional<ExactBounds> exact_clip_bounds(const Tri& t, const Box3f& b) {
+  using K = CGAL::Exact_predicates_exact_constructions_kernel;
+  const auto p = [](const Vec3f& v) { return K::Point_3(v[0], v[1], v[2]); };
+  const K::Iso_cuboid_3 box(K::Point_3(b.lo[0], b.lo[1], b.lo[2]), K::Point_3(b.hi[0], b.hi[1], b.hi[2]));
+  const auto result = CGAL::intersection(K::Triangle_3(p(t[0]), p(t[1]), p(t[2])), box);
+  if (!result) return std::nullopt;
+  std::vector<K::Point_3> points;
+  struct Collect {
+    std::vector<K::Point_3>& out;
+    void operator()(const K::Point_3& q) const { out.push_back(q); }
+    void operator()(const K::Segment_3& s) const { out.push_back(s.source()), out.push_back(s.target()); }
+    void operator()(const K::Triangle_3& tr) const {
+      for (int i = 0; i < 3; ++i) out.push_back(tr.vertex(i));
+    }
+    void operator()(const std::vector<K::Point_3>& poly) const { out.insert(out.end(), poly.begin(), poly.end()); }
+  };
+  boost::apply_visitor(Collect{points}, *result);
+  ExactBounds eb;
+  for (int k = 0; k < 3; ++k) {
+    eb.lo[k] = eb.hi[k] = CGAL::exact(points[0][k]);
+    for (const auto& q : points) {
+      const CGAL::Exact_rational x = CGAL::exact(q[k]);
+      if (x < eb.lo[k]) eb.lo[k] = x;
+      if (x > eb.hi[k]) eb.hi[k] = x;
+    }
+  }
+  return eb;
+}
+
+void for_each_leaf(const format::TreeData& tree,
+                   const std::function<void(uint32_t, const Box3f&, std::span<const uint32_t>)>& visit) {
+  Box3f root;
+  for (int k = 0; k < 3; ++k) root.lo[k] = tree.scene.bounds_min[k], root.hi[k] = tree.scene.bounds_max[k];
+  std::vector<std::pair<uint32_t, Box3f>> stack{{0, root}};
+  while (!stack.empty()) {
+    const auto [index, box] = stack.back();
+    stack.pop_back();
+    const format::Node& n = tree.nodes.at(index);
+    if (n.is_leaf()) {
+      visit(index, box, std::span<const uint32_t>(tree.leaf_refs).subspan(n.first_ref, n.ref_count()));
+      continue;
+    }
+    Box3f below = box, above = box;
+    below.hi[n.axis()] = n.split;
+    above.lo[n.axis()] = n.split;
+    stack.push_back({n.first_child(), below});
+    stack.push_back({n.first_child() + 1, above});
+  }
+}
+
+double tree_sah_cost(const format::TreeData& tree, double traversal_cost, double intersection_cost) {
+  const auto area = [](const Box3f& b) {
+    const double d[3] = {double(b.hi[0]) - b.lo[0], double(b.hi[1]) - b.lo[1], double(b.hi[2]) - b.lo[2]};
+    return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+  };
+  Box3f root;
+  for (int k = 0; k < 3; ++k) root.lo[k] = tree.scene.bounds_min[k], root.hi[k] = tree.scene.bounds_max[k];
+  const double root_area = area(root);
+  double cost = 0;
+  std::vector<std::pair<uint32_t, Box3f>> stack{{0, root}};
+  while (!stack.empty()) {
+    const auto [index, box] = stack.back();
+    stack.pop_back();
+    const format::Node& n = tree.nodes.at(index);
+    if (n.is_leaf()) {
+      cost += intersection_cost * double(n.ref_count()) * area(box) / root_area;
+      continue;
+    }
+    cost += traversal_cost * area(box) / root_area;
+    Box3f below = box, above = box;
+    below.hi[n.axis()] = n.split;
+    above.lo[n.axis()] = n.split;
+    stack.push_back({n.first_child(), below});
+    stack.push_back({n.first_child() + 1, above});
+  }
+  return cost;
+}
+
+std::vector<Tri> kept_triangles(const builder::TriangleSoup& soup, const format::TreeData& tree) {
+  std::vector<Tri> out;
+  for (uint32_t r = 0; r < tree.scene.triangle_count; ++r) {
+    const uint32_t f = tree.face_ids.empty() ? r : tree.face_ids[r];
+    const auto& t = soup.triangles.at(f);
+    out.push_back({soup.vertices[t[0]], soup.vertices[t[1]], soup.vertices[t[2]]});
+  }
+  return out;
+}
+
+}  // namespace kdt::test

@@ -1,0 +1,46 @@
+// The file does not depend on the number of threads: build with 1 and 2, write, compare bytes.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <unistd.h>
+
+#include "builder/build.h"
+#include "synthetic_scenes.h"
+#include "test_meshes.h"
+
+namespace {
+
+std::vector<char> built_file_bytes(const kdt::builder::TriangleSoup& soup, int threads, const std::string& tag) {
+  kdt::builder::BuildOptions options;
+  options.threads = threads;
+  options.reproducible = true;
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("kdt_determinism_" + std::to_string(getpid()) + "_" + tag + ".kdt");
+  kdt::format::write_tree(path.string(), kdt::builder::build_tree(soup, options));
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(path);
+  return bytes;
+}
+
+void check_deterministic(const kdt::builder::TriangleSoup& soup) {
+  const auto one = built_file_bytes(soup, 1, "1");
+  const auto two = built_file_bytes(soup, 2, "2");
+  const auto two_again = built_file_bytes(soup, 2, "2b");
+  INFO(soup.source);
+  REQUIRE(one.size() > 0);
+  CHECK(one == two);
+  CHECK(two == two_again);
+}
+
+}  // namespace
+
+TEST_CASE("byte-identical files with 1 and 2 threads", "[builder][determinism]") {
+  SECTION("spot") { check_deterministic(kdt::builder::load_mesh(kdt::test::mesh_path("spot.ply"))); }
+  SECTION("architectural grid") { check_deterministic(kdt::test::architectural_grid(8)); }
+#if !defined(__SANITIZE_ADDRESS__) && defined(NDEBUG)
+  SECTION("bunny") { check_deterministic(kdt::builder::load_mesh(kdt::test::mesh_path("bunny.ply"))); }
+#endif
+}
