@@ -1,0 +1,42 @@
+// kdrays: writes the benchmark ray sets of PROTOCOL.md for a tree: OUTDIR/primary.rays,
+// diffuse.rays and ao.rays (ao is meant to be traced as an occlusion query).
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "format/kdt_file.h"
+#include "tracer/ray_files.h"
+#include "tracer/ray_sets.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"kdrays: benchmark ray sets (primary, diffuse, ao) for a kd-tree file"};
+  std::string tree_path, out_dir;
+  int threads = 0;
+  app.add_option("tree", tree_path, "the .kdt file")->required();
+  app.add_option("outdir", out_dir, "folder for primary.rays, diffuse.rays, ao.rays")->required();
+  app.add_option("--threads", threads, "CPU threads for the primary hits (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const auto tree = kdt::format::MappedTree::open(tree_path);
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) throw std::runtime_error(out_dir + ": cannot create the folder: " + ec.message());
+    std::fprintf(stderr, "kdrays: tracing the primary rays of %s\n", tree_path.c_str());
+    const auto sets = kdt::tracer::make_benchmark_rays(tree.view(), threads);
+    const std::pair<const char*, const std::vector<kdt::tracer::Ray>*> files[] = {
+        {"primary", &sets.primary}, {"diffuse", &sets.diffuse}, {"ao", &sets.ao}};
+    for (const auto& [name, rays] : files) {
+      const std::string path = out_dir + "/" + name + ".rays";
+      kdt::tracer::write_rays(path, *rays);
+      std::printf("%s: %zu rays\n", path.c_str(), rays->size());
+    }
+    if (sets.diffuse.empty()) std::fprintf(stderr, "kdrays: warning: no primary ray hit the scene; diffuse and ao are empty\n");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kdrays: error: %s\n", e.what());
+    return 1;
+  }
+}

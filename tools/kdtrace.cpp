@@ -1,0 +1,269 @@
+// kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
+//   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
+//           [--threads N] [--occlusion] [--repeat N]
+//   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
+// Prints a human summary and one machine-readable line starting with "kdtrace_result".
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "format/kdt_file.h"
+#include "tracer/camera.h"
+#include "tracer/cpu/cpu_tracer.h"
+#include "tracer/cpu_backend.h"
+#include "tracer/dispatch.h"
+#include "tracer/png_image.h"
+#include "tracer/ray_files.h"
+
+#if defined(KDT_HAVE_CUDA)
+#include "tracer/cuda/gpu_tracer.h"
+#endif
+
+using namespace kdt;
+using namespace kdt::tracer;
+
+namespace {
+
+struct Options {
+  std::string tree, rays, hits, png;
+  std::string device = "auto", devices = "all";
+  int threads = 0, repeat = 1;
+  bool occlusion = false;
+  uint32_t width = 1024, height = 1024;
+  std::vector<double> camera;
+  double fov = 45;
+};
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// What one trace produced: the hits plus its timing (kernel/trace only, upload separately).
+struct Timed {
+  std::string device;
+  double trace_ms = 0;
+  double upload_ms = -1;  // < 0: not applicable (CPU)
+  std::string extra;      // further key=value pairs
+};
+
+// Runs TRACE once untimed and REPEAT times timed; returns the median wall time.
+double time_repeated(int repeat, const std::function<void()>& trace) {
+  trace();  // warm-up: caches, page faults of the mapping, thread start-up
+  std::vector<double> times;
+  for (int i = 0; i < repeat; ++i) {
+    const double t0 = now_ms();
+    trace();
+    times.push_back(now_ms() - t0);
+  }
+  return median(times);
+}
+
+Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
+                   Query query, const Options& opt) {
+  const int threads = opt.threads > 0 ? opt.threads : hardware_threads();
+  Timed r;
+  r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
+  const TreeRef ref = ref_of(tree);
+  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(ref, rays, hits, query, threads); });
+  r.extra = "threads=" + std::to_string(threads);
+  return r;
+}
+
+#if defined(KDT_HAVE_CUDA)
+Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
+                    Query query, const Options& opt, int gpu_count) {
+  const std::vector<int> devices = parse_device_list(opt.devices, gpu_count);
+  Timed r;
+  if (devices.size() == 1) {
+    const double t0 = now_ms();
+    GpuTracer gpu(devices[0], tree);
+    const double tree_upload_ms = now_ms() - t0;
+    r.device = gpu.info().name;
+    try {
+      const GpuKernelStats s = gpu.time_kernel(rays, hits, query, 1, opt.repeat);
+      r.trace_ms = s.median_ms;
+      r.upload_ms = s.upload_ms;
+      std::ostringstream extra;
+      extra << "tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
+            << " kernel_min_ms=" << s.min_ms << " kernel_max_ms=" << s.max_ms << " gpu=" << devices[0];
+      r.extra = extra.str();
+    } catch (const GpuError&) {
+      // The rays do not fit on the card at once: stream them in batches (kernel time summed).
+      std::vector<double> kernel, upload;
+      for (int i = 0; i <= opt.repeat; ++i) {
+        GpuTiming t;
+        gpu.trace(rays, hits, query, &t);
+        if (i > 0) kernel.push_back(t.kernel_ms), upload.push_back(t.upload_ms);
+      }
+      r.trace_ms = median(kernel);
+      r.upload_ms = median(upload);
+      r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]);
+    }
+    return r;
+  }
+  // Several GPUs: batches handed out dynamically (tracer/dispatch.h); wall time of the whole call.
+  const double t0 = now_ms();
+  const auto owned = make_gpu_backends(tree, opt.devices);
+  r.upload_ms = now_ms() - t0;  // the tree, once per GPU
+  const auto backends = backend_pointers(owned);
+  const size_t batch = default_batch_rays(rays.size(), backends.size());
+  DispatchReport report;
+  std::vector<double> walls;
+  for (int i = 0; i <= opt.repeat; ++i) {
+    report = trace_dispatched(rays, hits, query, backends, batch);
+    if (i > 0) walls.push_back(report.wall_ms);
+  }
+  r.trace_ms = median(walls);
+  r.device = std::to_string(backends.size()) + " x " + owned.front()->name();
+  std::fprintf(stderr, "%s\n", report.summary().c_str());
+  r.extra = report.key_values();
+  return r;
+}
+#endif
+
+// The back end the options and the machine give: "gpu" or "cpu" (with a notice on fallback).
+std::string choose_device(const Options& opt, int& gpu_count) {
+  gpu_count = 0;
+#if defined(KDT_HAVE_CUDA)
+  if (opt.device != "cpu") gpu_count = int(list_gpus().size());
+#endif
+  if (opt.device == "cpu") return "cpu";
+  if (gpu_count > 0) return "gpu";
+  if (opt.device == "gpu") {
+#if defined(KDT_HAVE_CUDA)
+    throw std::runtime_error("--device gpu: no CUDA device is visible");
+#else
+    throw std::runtime_error("--device gpu: this kdtrace was built without CUDA");
+#endif
+  }
+  std::fprintf(stderr, "kdtrace: notice: no GPU found, tracing on the CPU\n");
+  return "cpu";
+}
+
+Timed trace_any(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
+                Query query, const Options& opt) {
+  int gpu_count = 0;
+  const std::string device = choose_device(opt, gpu_count);
+#if defined(KDT_HAVE_CUDA)
+  if (device == "gpu") return trace_on_gpus(tree, rays, hits, query, opt, gpu_count);
+#endif
+  return trace_on_cpu(tree, rays, hits, query, opt);
+}
+
+void print_result(const Timed& t, size_t rays, size_t hit_count, Query query, int repeat) {
+  const double mrays = t.trace_ms > 0 ? double(rays) / (t.trace_ms * 1e3) : 0.0;
+  std::printf("%zu rays (%s), %zu hits (%.2f%%) on %s: %.3f ms, %.2f Mrays/s (median of %d after warm-up)",
+              rays, query == Query::kAny ? "occlusion" : "closest hit", hit_count,
+              rays ? 100.0 * double(hit_count) / double(rays) : 0.0, t.device.c_str(), t.trace_ms, mrays, repeat);
+  if (t.upload_ms >= 0) std::printf(", upload %.3f ms", t.upload_ms);
+  std::printf("\n");
+  std::string device = t.device;
+  std::replace(device.begin(), device.end(), '"', '\'');
+  std::printf("kdtrace_result rays=%zu hits=%zu query=%s trace_ms=%.4f mrays_per_s=%.3f device=\"%s\" repeat=%d",
+              rays, hit_count, query == Query::kAny ? "any" : "closest", t.trace_ms, mrays, device.c_str(), repeat);
+  if (t.upload_ms >= 0) std::printf(" upload_ms=%.4f", t.upload_ms);
+  if (!t.extra.empty()) std::printf(" %s", t.extra.c_str());
+  std::printf("\n");
+}
+
+size_t count_hits(std::span<const Hit> hits) {
+  return size_t(std::count_if(hits.begin(), hits.end(), [](const Hit& h) { return h.prim != kNoHit; }));
+}
+
+int run_rays(const format::TreeView& tree, const Options& opt) {
+  RaysReader reader(opt.rays);
+  const Query query = opt.occlusion ? Query::kAny : Query::kClosest;
+  std::fprintf(stderr, "kdtrace: reading %llu rays from %s\n", (unsigned long long)reader.count(), opt.rays.c_str());
+  // Ray sets larger than this stream through in chunks (hits appended chunk by chunk).
+  constexpr uint64_t kChunk = uint64_t{1} << 25;
+  HitsWriter writer(opt.hits, reader.count());
+  std::vector<Ray> rays;
+  std::vector<Hit> hits;
+  Timed total;
+  size_t hit_count = 0;
+  for (uint64_t first = 0; first < reader.count() || first == 0; first += kChunk) {
+    const uint64_t n = std::min(kChunk, reader.count() - first);
+    rays.resize(n);
+    hits.resize(n);
+    reader.read(first, rays);
+    const Timed t = trace_any(tree, rays, hits, query, opt);
+    total.device = t.device;
+    total.extra = t.extra;
+    total.trace_ms += t.trace_ms;
+    total.upload_ms = t.upload_ms < 0 ? -1 : std::max(total.upload_ms, 0.0) + t.upload_ms;
+    hit_count += count_hits(hits);
+    writer.append(hits);
+    if (reader.count() == 0) break;
+  }
+  writer.commit();
+  print_result(total, reader.count(), hit_count, query, opt.repeat);
+  std::printf("hits written to %s\n", opt.hits.c_str());
+  return 0;
+}
+
+int run_png(const format::TreeView& tree, const Options& opt) {
+  Camera cam = default_camera(*tree.scene, opt.width, opt.height);
+  if (!opt.camera.empty()) {
+    if (opt.camera.size() != 6) throw CLI::ValidationError("--camera", "needs six numbers: ex,ey,ez,lx,ly,lz");
+    cam.eye = {opt.camera[0], opt.camera[1], opt.camera[2]};
+    cam.target = {opt.camera[3], opt.camera[4], opt.camera[5]};
+  }
+  cam.vfov_degrees = opt.fov;
+  const std::vector<Ray> rays = camera_rays(cam);
+  std::vector<Hit> hits(rays.size());
+  const Timed t = trace_any(tree, rays, hits, Query::kClosest, opt);
+  write_png(opt.png, cam.width, cam.height, shade_hits(tree, rays, hits));
+  print_result(t, rays.size(), count_hits(hits), Query::kClosest, opt.repeat);
+  std::printf("image written to %s (%ux%u)\n", opt.png.c_str(), cam.width, cam.height);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"kdtrace: trace rays through a kd-tree file (GPU when present, else CPU)"};
+  Options opt;
+  app.add_option("tree", opt.tree, "the .kdt file")->required();
+  auto* rays = app.add_option("--rays", opt.rays, "rays file (PROTOCOL.md layout)");
+  auto* hits = app.add_option("--hits", opt.hits, "hits file to write");
+  auto* png = app.add_option("--png", opt.png, "render a shaded image instead");
+  app.add_option("--device", opt.device, "gpu, cpu or auto (GPU when one is visible)")
+      ->check(CLI::IsMember({"gpu", "cpu", "auto"}));
+  app.add_option("--devices", opt.devices, "GPUs to use: all or a list such as 0,1");
+  app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
+  app.add_option("--repeat", opt.repeat, "timed runs after one warm-up; the median is reported")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--width", opt.width, "image width")->check(CLI::PositiveNumber);
+  app.add_option("--height", opt.height, "image height")->check(CLI::PositiveNumber);
+  app.add_option("--camera", opt.camera, "eye and look-at point: ex,ey,ez,lx,ly,lz")->delimiter(',')->expected(6);
+  app.add_option("--fov", opt.fov, "vertical field of view in degrees")->check(CLI::Range(1.0, 179.0));
+  rays->needs(hits);
+  hits->needs(rays);
+  rays->excludes(png);
+  CLI11_PARSE(app, argc, argv);
+  if (opt.rays.empty() && opt.png.empty()) {
+    std::fprintf(stderr, "kdtrace: error: give --rays IN --hits OUT, or --png OUT\n");
+    return 1;
+  }
+  try {
+    const format::MappedTree tree = format::MappedTree::open(opt.tree);
+    return opt.png.empty() ? run_rays(tree.view(), opt) : run_png(tree.view(), opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kdtrace: error: %s\n", e.what());
+    return 1;
+  }
+}
