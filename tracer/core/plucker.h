@@ -21,7 +21,7 @@ namespace kdt::tracer {
 class PluckerIntersector {
  public:
   KDT_HD PluckerIntersector(const TreeRef& tree, const PreparedRay& ray)
-      : o_(ray.o - make_vec3(tree.frame_origin)), d_(ray.d), m_(cross(o_, d_)) {}
+      : o_(make_vec3(ray.o) - make_vec3(tree.frame_origin)), d_(make_vec3(ray.d)), m_(cross(o_, d_)) {}
 
   // Accepts a crossing at t in [tmin, tmax] (inclusive) and fills HIT (record left to the caller).
   KDT_HD bool intersect(const format::TriangleRecord& tri, float tmin, float tmax,

@@ -7,8 +7,8 @@
 namespace kdt::tracer {
 
 struct PreparedRay {
-  Vec3 o;          // world origin
-  Vec3 d;          // direction as given (not normalised)
+  float o[3];      // world origin (arrays, not Vec3: indexed by the split axis in the traversal)
+  float d[3];      // direction as given (not normalised)
   float inv_d[3];  // 1 / d; meaningless where parallel[axis]
   // True where the direction component is +0, -0 or so small that 1/d overflows: the ray is then
   // treated as parallel to that axis' planes, so no 0 * inf = NaN can ever reach a comparison.
@@ -18,8 +18,10 @@ struct PreparedRay {
 
 KDT_HD PreparedRay prepare_ray(const Ray& ray) {
   PreparedRay p;
-  p.o = make_vec3(ray.o);
-  p.d = make_vec3(ray.d);
+  for (int a = 0; a < 3; ++a) {
+    p.o[a] = ray.o[a];
+    p.d[a] = ray.d[a];
+  }
   p.valid = is_finite(ray.o[0]) && is_finite(ray.o[1]) && is_finite(ray.o[2]) &&
             is_finite(ray.d[0]) && is_finite(ray.d[1]) && is_finite(ray.d[2]) &&
             is_finite(ray.tmin) && ray.tmax >= ray.tmin;  // false for a NaN tmax

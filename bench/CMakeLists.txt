@@ -1,0 +1,10 @@
+# Benchmark helpers. embree_trace (the Embree 3 peer of `kdtrace --device cpu`) is built only when
+# Embree 3 is installed (Debian: libembree-dev).
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+  add_executable(embree_trace embree_trace.cpp)
+  target_link_libraries(embree_trace PRIVATE kdt_warnings kdt_builder kdt_tracer embree CLI11::CLI11)
+  message(STATUS "kdt: Embree ${embree_VERSION} found, building bench/embree_trace")
+else()
+  message(STATUS "kdt: Embree 3 not found, bench/embree_trace not built")
+endif()
