@@ -37,4 +37,7 @@ bool check_file(std::span<const unsigned char> bytes, CheckLog& log, TreeView& v
 // VIEW's spans must be readable (check_file passed, or the view of a TreeData).
 void check_tree(const TreeView& view, CheckLog& log);
 
+// Records every check of check_tree as not run because PREREQUISITE failed.
+void skip_tree_checks(CheckLog& log, const char* prerequisite);
+
 }  // namespace kdt::format::detail

@@ -87,9 +87,13 @@ std::vector<CheckResult> validate_tree(std::span<const unsigned char> bytes, con
   if (detail::check_file(bytes, log, view)) {
     detail::check_tree(view, log);
   } else {
-    for (const char* check : {"scene counts", "scene bounds", "max depth", "nodes", "leaf ranges",
-                              "references", "face ids", "triangles", "build info", "depth"})
-      log.skip(check, "file structure");
+    std::string failed = "file structure";
+    for (const CheckResult& r : log.results())
+      if (!r.passed) {
+        failed = r.name;
+        break;
+      }
+    detail::skip_tree_checks(log, failed.c_str());
   }
   return std::move(log.results());
 }

@@ -144,6 +144,10 @@ std::string check_depth(const TreeView& v) {
 
 }  // namespace
 
+void skip_tree_checks(CheckLog& log, const char* prerequisite) {
+  for (const char* check : kTreeChecks) log.skip(check, prerequisite);
+}
+
 void check_tree(const TreeView& v, CheckLog& log) {
   if (!log.record("scene counts", check_counts(v))) {
     for (const char* check : kTreeChecks)

@@ -10,32 +10,12 @@
 #include "format/checksum.h"
 #include "format/kdt_file.h"
 #include "format/tree_stats.h"
+#include "safe_walk.h"
 
 namespace {
 
 void require(bool ok) {
   if (!ok) std::abort();  // libFuzzer reports the input that got here
-}
-
-void walk(const kdt::format::TreeView& v) {
-  std::vector<uint8_t> seen(v.nodes.size(), 0);
-  std::vector<std::pair<uint64_t, uint32_t>> stack{{0, 0}};
-  while (!stack.empty()) {
-    const auto [i, depth] = stack.back();
-    stack.pop_back();
-    require(i < v.nodes.size() && !seen[i]++ && depth <= v.scene->max_depth);
-    const kdt::format::Node& n = v.nodes[i];
-    if (n.is_leaf()) {
-      require(uint64_t(n.first_ref) + n.ref_count() <= v.leaf_refs.size());
-      for (uint32_t r = 0; r < n.ref_count(); ++r) {
-        const uint32_t tri = v.leaf_refs[n.first_ref + r];
-        require(tri < v.triangles.size() && v.face_id(tri) < v.scene->mesh_face_count);
-      }
-    } else {
-      stack.push_back({uint64_t(n.first_child()), depth + 1});
-      stack.push_back({uint64_t(n.first_child()) + 1, depth + 1});
-    }
-  }
 }
 
 // Recomputes every checksum the input's own directory allows, so that mutations reach the deep
@@ -62,7 +42,7 @@ void check_input(std::span<const unsigned char> bytes) {
   try {
     const kdt::format::TreeView v = kdt::format::parse_tree(bytes, "fuzz.kdt");
     accepted = true;
-    walk(v);
+    require(kdt::test::walk_stays_in_range(v));
     (void)kdt::format::compute_stats(v, 1.0f, 1.5f);
   } catch (const kdt::format::FormatError&) {
   }

@@ -36,6 +36,8 @@ TEST_CASE("round trip of built real meshes", "[format][built]") {
     if (tree.has_build_info) {
       CHECK(s.leaves == tree.build_info.leaf_count);
       CHECK(s.empty_leaves == tree.build_info.empty_leaf_count);
+      // Two independent computations of the same SAH model: the builder's and this walk's.
+      CHECK(s.sah_cost == Approx(tree.build_info.sah_cost).epsilon(1e-5));
     }
   }
 }

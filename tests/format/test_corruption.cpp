@@ -7,38 +7,13 @@
 #include "file_assembly.h"
 #include "format/kdt_file.h"
 #include "format/tree_stats.h"
+#include "safe_walk.h"
 #include "synthetic_tree.h"
 
 using namespace kdt;
 using Catch::Matchers::Contains;
 
 namespace {
-
-// An independent walk of an accepted tree: every index in range, every node visited at most
-// once, no deeper than the recorded maximum.
-bool walk_stays_in_range(const format::TreeView& v) {
-  if (v.nodes.empty()) return false;
-  std::vector<uint8_t> seen(v.nodes.size(), 0);
-  std::vector<std::pair<uint64_t, uint32_t>> stack{{0, 0}};
-  while (!stack.empty()) {
-    const auto [i, depth] = stack.back();
-    stack.pop_back();
-    if (i >= v.nodes.size() || seen[i]++ || depth > v.scene->max_depth) return false;
-    const format::Node& n = v.nodes[i];
-    if (n.is_leaf()) {
-      if (uint64_t(n.first_ref) + n.ref_count() > v.leaf_refs.size()) return false;
-      for (uint32_t r = 0; r < n.ref_count(); ++r) {
-        const uint32_t tri = v.leaf_refs[n.first_ref + r];
-        if (tri >= v.triangles.size()) return false;
-        if (v.face_id(tri) >= v.scene->mesh_face_count) return false;
-      }
-    } else {
-      stack.push_back({uint64_t(n.first_child()), depth + 1});
-      stack.push_back({uint64_t(n.first_child()) + 1, depth + 1});
-    }
-  }
-  return true;
-}
 
 // Copies into a fresh vector: operator new[] gives the 16-byte alignment parse_tree asks for.
 std::vector<unsigned char> prefix(const std::vector<unsigned char>& file, size_t n) {
@@ -81,7 +56,7 @@ TEST_CASE("a file with a few random bytes flipped is rejected or decodes safely"
     try {
       const format::TreeView v = format::parse_tree(damaged, "flipped.kdt");
       ++accepted;  // e.g. a flip in the padding between sections, which no checksum covers
-      unsafe += !walk_stays_in_range(v);
+      unsafe += !test::walk_stays_in_range(v);
       (void)format::compute_stats(v, 1.0f, 1.5f);
     } catch (const format::FormatError&) {
       ++rejected;
@@ -117,7 +92,7 @@ TEST_CASE("resealed random damage to the sections is rejected or decodes safely"
       try {
         const format::TreeView v = format::parse_tree(damaged, "resealed.kdt");
         ++accepted;
-        unsafe += !walk_stays_in_range(v);
+        unsafe += !test::walk_stays_in_range(v);
         (void)format::compute_stats(v, 1.0f, 1.5f);
       } catch (const format::FormatError& err) {
         ++rejected;
