@@ -1,0 +1,71 @@
+// kdbuild as a user runs it: exit codes, messages naming the file, no output file on error.
+#include <catch2/catch.hpp>
+
+#if defined(KDBUILD_PATH)
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "test_meshes.h"
+
+namespace {
+
+struct Run {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+Run run_kdbuild(const std::string& args) {
+  const std::string command = std::string(KDBUILD_PATH) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string output;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+}  // namespace
+
+TEST_CASE("kdbuild: errors exit 1, name the file, and leave no output", "[builder][cli]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("kdt_cli_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "out.kdt").string();
+
+  const std::string missing = (dir / "missing.obj").string();
+  Run r = run_kdbuild(missing + " -o " + out);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find(missing) != std::string::npos);
+  CHECK(!fs::exists(out));
+
+  const std::string good_obj = (dir / "good.obj").string();
+  std::ofstream(good_obj) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const std::string degenerate = (dir / "flat.obj").string();
+  std::ofstream(degenerate) << "v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n";
+  r = run_kdbuild(degenerate + " -o " + out);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("zero area") != std::string::npos);
+  CHECK(!fs::exists(out));
+
+  // Unwritable output: an error naming it, exit 1.
+  const std::string bad_out = (dir / "no_such_dir" / "x.kdt").string();
+  r = run_kdbuild(good_obj + " -o " + bad_out);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find(bad_out) != std::string::npos);
+
+  // A good build: exit 0, the file, the summary.
+  r = run_kdbuild(kdt::test::mesh_path("bunny_res4.ply") + " -o " + out + " --threads 1");
+  CHECK(r.exit_code == 0);
+  CHECK(fs::exists(out));
+  CHECK(r.output.find("948 triangles (0 degenerate dropped)") != std::string::npos);
+  CHECK(r.output.find("SAH cost") != std::string::npos);
+  fs::remove_all(dir);
+}
+#endif
