@@ -1,6 +1,6 @@
 # Tests mirror the source folders. Meshes come from ../shared/meshes (KDT_MESHES overrides).
 set(KDT_MESH_DIR "${CMAKE_SOURCE_DIR}/../shared/meshes" CACHE PATH "Folder of the test meshes")
-add_library(kdt_catch_main OBJECT catch_main.cpp)
+add_library(kdt_catch_main STATIC catch_main.cpp)  # static: its main() links into every test
 target_link_libraries(kdt_catch_main PUBLIC Catch2::Catch2)
 add_library(kdt_test_support INTERFACE)
 target_include_directories(kdt_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
