@@ -217,34 +217,36 @@ class Builder {
     }
 
     const auto events_of_axis = [&](int axis) {
-      // Carry over the events of one-sided triangles, in order, renumbered.
-      std::vector<uint64_t> kept[2];
-      size_t counts[2] = {0, 0};
-      for (uint64_t e : w.ev[axis]) {
-        const uint8_t sd = side[event_local(e)];
-        if (sd != kBoth) ++counts[sd - 1];
-      }
-      kept[0].reserve(counts[0]);
-      kept[1].reserve(counts[1]);
-      for (uint64_t e : w.ev[axis]) {
-        const uint32_t l = event_local(e);
-        if (side[l] == kLeft) kept[0].push_back(with_local(e, left_index[l]));
-        else if (side[l] == kRight) kept[1].push_back(with_local(e, right_index[l]));
-      }
-      std::vector<uint64_t>().swap(w.ev[axis]);
-      // New events of the clipped straddlers, sorted, merged in.
+      // New events of the clipped straddlers, sorted.
       std::vector<uint64_t> fresh[2];
       for (size_t j = 0; j < ns; ++j) {
         const uint32_t l = straddlers[j];
         if (in_child[j] & 1) add_events(left_bounds[j], axis, left_index[l], fresh[0]);
         if (in_child[j] & 2) add_events(right_bounds[j], axis, right_index[l], fresh[1]);
       }
-      NodeWork* child[2] = {&left, &right};
+      for (auto& f : fresh) std::sort(f.begin(), f.end());
+      // Each child's list is allocated once: the carried-over events of one-sided triangles
+      // (in order, renumbered) are written to its tail, then merged forward with the fresh ones
+      // (the write position never passes the read position).
+      size_t kept[2] = {0, 0};
+      for (uint64_t e : w.ev[axis]) {
+        const uint8_t sd = side[event_local(e)];
+        if (sd != kBoth) ++kept[sd - 1];
+      }
+      std::vector<uint64_t>* out[2] = {&left.ev[axis], &right.ev[axis]};
+      size_t fill[2] = {fresh[0].size(), fresh[1].size()};
+      for (int c = 0; c < 2; ++c) out[c]->resize(fresh[c].size() + kept[c]);
+      for (uint64_t e : w.ev[axis]) {
+        const uint32_t l = event_local(e);
+        if (side[l] == kLeft) (*out[0])[fill[0]++] = with_local(e, left_index[l]);
+        else if (side[l] == kRight) (*out[1])[fill[1]++] = with_local(e, right_index[l]);
+      }
+      std::vector<uint64_t>().swap(w.ev[axis]);
       for (int c = 0; c < 2; ++c) {
-        std::sort(fresh[c].begin(), fresh[c].end());
-        std::vector<uint64_t>& out = child[c]->ev[axis];
-        out.resize(kept[c].size() + fresh[c].size());
-        std::merge(kept[c].begin(), kept[c].end(), fresh[c].begin(), fresh[c].end(), out.begin());
+        std::vector<uint64_t>& o = *out[c];
+        const std::vector<uint64_t>& f = fresh[c];
+        size_t i = f.size(), j = 0, wpos = 0;
+        while (j < f.size()) o[wpos++] = (i < o.size() && o[i] < f[j]) ? o[i++] : f[j++];
       }
     };
     if (n >= kParallelAxes)
