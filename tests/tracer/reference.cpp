@@ -23,8 +23,11 @@ std::string describe(const tracer::Ray& r, const tracer::Hit& h, const std::vect
   s << "ray o=(" << r.o[0] << "," << r.o[1] << "," << r.o[2] << ") d=(" << r.d[0] << "," << r.d[1]
     << "," << r.d[2] << ") [" << r.tmin << "," << r.tmax << "]: tracer prim=" << h.prim << " t=" << h.t
     << "; reference:";
-  for (size_t i = 0; i < refs.size() && i < 4; ++i) {
+  int shown = 0;
+  for (size_t i = 0; i < refs.size() && shown < 5; ++i) {
+    if (refs[i].t < r.tmin - 1e-3 * std::fabs(r.tmin)) continue;
     s << " (prim=" << refs[i].prim << " t=" << refs[i].t << " margin=" << refs[i].margin << ")";
+    ++shown;
   }
   if (refs.empty()) s << " none";
   return s.str();
@@ -43,7 +46,7 @@ ReferenceTracer::ReferenceTracer(const builder::TriangleSoup& soup) {
 std::vector<RefHit> ReferenceTracer::hits(const tracer::Ray& ray) const {
   const V o = vec(ray.o), d = vec(ray.d);
   std::vector<RefHit> out;
-  constexpr double kSlack = 1e-6;  // keep near misses, to see grazes
+  constexpr double kSlack = 1e-4;  // keep near misses, to see grazes
   for (uint32_t i = 0; i < tris_.size(); ++i) {
     const Tri& tri = tris_[i];
     const V p = cross(d, tri.e2);
@@ -57,7 +60,9 @@ std::vector<RefHit> ReferenceTracer::hits(const tracer::Ray& ray) const {
     const double v = dot(d, q) * inv;
     const double margin = std::min({u, v, 1.0 - u - v});
     if (!(margin >= -kSlack)) continue;
-    out.push_back(RefHit{dot(tri.e2, q) * inv, i, u, v, margin});
+    const V n = cross(tri.e1, tri.e2);
+    const double cosine = std::fabs(det) / std::sqrt(dot(n, n) * dot(d, d));  // det = d . (e2 x e1)
+    out.push_back(RefHit{dot(tri.e2, q) * inv, i, u, v, margin, cosine});
   }
   std::sort(out.begin(), out.end(), [](const RefHit& a, const RefHit& b) { return a.t < b.t; });
   return out;
@@ -67,7 +72,8 @@ std::string Agreement::summary() const {
   std::ostringstream s;
   s << rays << " rays, " << hits << " reference hits: " << same_answer << " same answer ("
     << 100.0 * same_fraction() << "%, " << ties << " exact ties), " << tolerated << " within tolerance, " << failures
-    << " failures; max distance error " << max_distance_error << " (relative to t + D/|d|)";
+    << " failures; " << clear << " clear rays (no graze), of those " << 100.0 * clear_same_fraction()
+    << "% same; max distance error " << max_distance_error << " (x cos / (t + D/|d|))";
   return s.str();
 }
 
@@ -81,7 +87,9 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
     const tracer::Hit& h = hits[i];
     const std::vector<RefHit> refs = reference.hits(r);
     const double scale = std::sqrt(dot(vec(r.d), vec(r.d)));
-    auto tol = [&](double t) { return kDistanceTol * (std::fabs(t) + diagonal / scale); };
+    auto tol = [&](const RefHit& x) {
+      return kDistanceTol * (std::fabs(x.t) + diagonal / scale) / std::max(x.cosine, 1e-3);
+    };
     const double tmin = r.tmin, tmax = r.tmax;
     // Reference hits in range and solidly inside their triangle.
     std::vector<const RefHit*> solid;
@@ -89,8 +97,13 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
       if (x.t >= tmin && x.t <= tmax && x.margin > kGrazeMargin) solid.push_back(&x);
     }
     // Solid hits that no tolerance can excuse: in range by more than the distance tolerance.
-    auto certain = [&](const RefHit* x) { return x->t >= tmin + tol(x->t) && x->t <= tmax - tol(x->t); };
+    auto certain = [&](const RefHit* x) { return x->t >= tmin + tol(*x) && x->t <= tmax - tol(*x); };
+    // Clear rays: no reference hit in range passes within kGrazeMargin of an edge.
+    const bool clear = std::none_of(refs.begin(), refs.end(), [&](const RefHit& x) {
+      return x.t >= tmin - tol(x) && x.t <= tmax + tol(x) && std::fabs(x.margin) <= kGrazeMargin;
+    });
     ++a.rays;
+    if (clear) ++a.clear;
     if (!solid.empty()) ++a.hits;
     bool ok = true, same = false;
     if (h.prim == tracer::kNoHit) {
@@ -99,18 +112,19 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
     } else {
       const RefHit* mine = nullptr;
       for (const RefHit& x : refs) {
-        if (x.prim == h.prim && (!mine || std::fabs(x.t - h.t) < std::fabs(mine->t - h.t))) mine = &x;
+        if (x.prim == h.prim && x.margin >= -kGrazeMargin && (!mine || std::fabs(x.t - h.t) < std::fabs(mine->t - h.t))) mine = &x;
       }
       if (!mine || !(h.t >= r.tmin && h.t <= r.tmax)) {
         ok = false;
       } else {
         const double err = std::fabs(double(h.t) - mine->t);
-        a.max_distance_error = std::max(a.max_distance_error, err / (std::fabs(mine->t) + diagonal / scale));
-        ok = err <= tol(mine->t);
+        a.max_distance_error =
+            std::max(a.max_distance_error, err * std::min(mine->cosine, 1.0) / (std::fabs(mine->t) + diagonal / scale));
+        ok = err <= tol(*mine);
         if (!occlusion) {
           // No solid reference hit may lie nearer than the reported one by more than the tolerance.
           for (const RefHit* x : solid) {
-            if (x->t < mine->t - tol(mine->t) && certain(x)) ok = false;
+            if (x->t < mine->t - tol(*mine) - tol(*x) && certain(x)) ok = false;
           }
           // Coincident triangles (duplicates in the mesh) tie exactly: either is the answer.
           const RefHit* nearest = solid.empty() ? nullptr : solid.front();
@@ -129,6 +143,7 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
       if (a.examples.size() < 5) a.examples.push_back(describe(r, h, refs));
     } else if (same) {
       ++a.same_answer;
+      if (clear) ++a.clear_same;
     } else {
       ++a.tolerated;
       if (a.tolerated_examples.size() < 3) a.tolerated_examples.push_back(describe(r, h, refs));

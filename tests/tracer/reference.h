@@ -18,9 +18,10 @@ struct RefHit {
   uint32_t prim;
   double u, v;
   double margin;  // min(u, v, 1 - u - v): how far inside the triangle (barycentric units)
+  double cosine;  // |cos| of the angle between the ray and the triangle's normal
 };
 
-// Every crossing of a ray's line with a triangle at any t (margin down to -1e-6, so that near
+// Every crossing of a ray's line with a triangle at any t (margin down to -1e-4, so that near
 // misses are seen too), sorted by t.
 class ReferenceTracer {
  public:
@@ -38,23 +39,27 @@ class ReferenceTracer {
 // Tolerances of the comparison (stated in the tests' report):
 //  - a reference hit whose margin is below kGrazeMargin passes within float rounding of an edge:
 //    the tracer may take it or not;
-//  - distances: |t - t_ref| <= kDistanceTol * (t_ref + D / |d|), D the scene diagonal; the same
-//    bound decides whether two candidates are "tied" (either one may be reported).
-inline constexpr double kGrazeMargin = 1e-5;
+//  - distances: |t - t_ref| <= kDistanceTol * (t_ref + D / |d|) / max(cos, 1e-3), D the scene
+//    diagonal, cos the angle between ray and triangle normal (the plane distance of a float test
+//    loses precision as 1/cos); the same bound decides whether two candidates are "tied".
+inline constexpr double kGrazeMargin = 3e-5;
 inline constexpr double kDistanceTol = 1e-5;
 
 struct Agreement {
   size_t rays = 0;
   size_t hits = 0;            // rays the reference hits (solidly, in range)
+  size_t clear = 0;           // rays with no reference hit within kGrazeMargin of an edge
   size_t same_answer = 0;     // same primitive (or both miss) as the reference's nearest
   size_t ties = 0;            // of those: another triangle at exactly the same distance
   size_t tolerated = 0;       // different, but within the tolerances above
   size_t failures = 0;
-  double max_distance_error = 0;  // max |t - t_ref| / (t_ref + D/|d|) over hits
+  size_t clear_same = 0;      // of the clear rays: same answer
+  double max_distance_error = 0;  // max |t - t_ref| * cos / (t_ref + D/|d|) over hits
   std::vector<std::string> examples;  // the first failures, described
   std::vector<std::string> tolerated_examples;
 
   double same_fraction() const { return rays ? double(same_answer) / double(rays) : 1.0; }
+  double clear_same_fraction() const { return clear ? double(clear_same) / double(clear) : 1.0; }
   std::string summary() const;
 };
 

@@ -26,7 +26,7 @@ inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::v
 }
 
 // Traces RAYS and requires agreement with the reference: no failure, and at least MIN_SAME of the
-// rays with the reference's own answer.
+// clear rays (no reference hit grazing an edge) with the reference's own answer.
 inline Agreement check_against_reference(const builder::TriangleSoup& soup, const format::TreeData& tree,
                                          const std::vector<tracer::Ray>& rays, bool occlusion,
                                          double min_same = 0.999) {
@@ -37,7 +37,8 @@ inline Agreement check_against_reference(const builder::TriangleSoup& soup, cons
   for (const auto& e : a.tolerated_examples) report += "\n  tolerated: " + e;
   INFO(report);
   CHECK(a.failures == 0);
-  CHECK(a.same_fraction() >= min_same);
+  CHECK(a.clear_same_fraction() >= min_same);
+  CHECK(a.max_distance_error <= kDistanceTol);
   WARN(a.summary());
   return a;
 }

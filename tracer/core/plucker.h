@@ -3,7 +3,7 @@
 // The ray's line is formed once, in the records' frame (origin translated by -frame_origin). For
 // each triangle, the permuted inner product of the ray with edge i, s_i = d_ray . m_i + d_i . m_ray,
 // has the sign of the side of edge i the ray passes on. The ray crosses the triangle when all
-// three signs agree (two-sided: all >= 0 or all <= 0, not all zero). Shared edges are stored
+// three signs agree (two-sided), up to a tiny slack (see kEdgeSlack). Shared edges are stored
 // bit-identical up to sign, so the two triangles of an edge get exactly opposite products and a
 // ray through the edge is accepted by at least one of them: no leaks.
 // s_i is proportional to the area of the sub-triangle (hit, v_i, v_(i+1)), i.e. to the weight of
@@ -28,14 +28,20 @@ class PluckerIntersector {
                         Candidate& hit) const {
     const float s0 = side(tri.edge[0]);
     const float s1 = side(tri.edge[1]);
-    // Early out on the first disagreement of strict signs.
-    if ((s0 < 0.0f && s1 > 0.0f) || (s0 > 0.0f && s1 < 0.0f)) return false;
     const float s2 = side(tri.edge[2]);
-    const bool all_nonneg = s0 >= 0.0f && s1 >= 0.0f && s2 >= 0.0f;
-    const bool all_nonpos = s0 <= 0.0f && s1 <= 0.0f && s2 <= 0.0f;
-    if (!(all_nonneg || all_nonpos)) return false;  // also rejects NaN products
+    // The three products sum to d . n (the moments of a closed loop add up to the normal), so
+    // s_i / sum are the barycentric coordinates. Accepting those >= -kEdgeSlack closes the
+    // pinholes that float rounding of the records opens at vertices (shared edges alone are closed
+    // exactly by the opposite products); it widens each triangle by a few ulps of its size.
     const float sum = s0 + s1 + s2;
-    if (sum == 0.0f) return false;  // ray in the triangle's plane, or degenerate
+    const float slack = kEdgeSlack * abs_f(sum);
+    if (sum > 0.0f) {
+      if (s0 < -slack || s1 < -slack || s2 < -slack) return false;
+    } else if (sum < 0.0f) {
+      if (s0 > slack || s1 > slack || s2 > slack) return false;
+    } else {
+      return false;  // ray in the triangle's plane, degenerate triangle, or NaN
+    }
     const Vec3 n = make_vec3(tri.normal);
     const float den = dot(n, d_);
     if (den == 0.0f) return false;
@@ -47,6 +53,9 @@ class PluckerIntersector {
     hit.v = s0 * inv_sum;
     return true;
   }
+
+  // Barycentric slack of the inside test (2^-17, about 7.6e-6).
+  static constexpr float kEdgeSlack = 7.62939453125e-06f;
 
  private:
   // Permuted inner product of the ray line (d_, m_) with the edge line (e[0..2], e[3..5]).

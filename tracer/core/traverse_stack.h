@@ -18,6 +18,9 @@
 
 namespace kdt::tracer {
 
+// Relative slack of split distances: 2^-21, about 8 ulps of a float.
+inline constexpr float kSplitSlack = 4.76837158203125e-07f;
+
 struct StackEntry {
   uint32_t node;
   float t0, t1;
@@ -32,6 +35,16 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
   if (!ray.valid) return;
   Interval root;
   if (!clip_to_box(ray, query.tmin, query.tmax, tree.bounds_min, tree.bounds_max, root)) return;
+
+  // Split distances (split - o) / d carry rounding errors of a few ulps of (|split| + |o|) / |d|.
+  // Each child's interval is widened by that much, so that a cell the ray only clips at a corner is
+  // never skipped (its triangles' hits would be lost); a hit found in the overlap is still tested
+  // against the ray's own [tmin, tmax].
+  float slack[3];
+  for (int a = 0; a < 3; ++a) {
+    const float extent = max_f(abs_f(tree.bounds_min[a]), abs_f(tree.bounds_max[a]));
+    slack[a] = (abs_f(ray.o[a]) + extent) * abs_f(ray.inv_d[a]) * kSplitSlack;
+  }
 
   StackEntry stack[kStack];
   int sp = 0;
@@ -56,17 +69,18 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
       } else {
         const float inv_d = select_axis(ray.inv_d, axis);
         const float t_split = (split - o) * inv_d;
+        const float delta = select_axis(slack, axis) + abs_f(t_split) * kSplitSlack;
         const bool positive = inv_d > 0.0f;
         const uint32_t near_child = positive ? below : above;
         const uint32_t far_child = positive ? above : below;
-        if (t_split > t1) {
+        if (t_split - delta > t1) {
           node_index = near_child;
-        } else if (t_split < t0) {
+        } else if (t_split + delta < t0) {
           node_index = far_child;
         } else {
-          if (sp < kStack) stack[sp++] = StackEntry{far_child, t_split, t1};
+          if (sp < kStack) stack[sp++] = StackEntry{far_child, max_f(t0, t_split - delta), t1};
           node_index = near_child;
-          t1 = t_split;
+          t1 = min_f(t1, t_split + delta);
         }
       }
       node = load_node(&tree.nodes[node_index]);

@@ -1,0 +1,122 @@
+// The .rays/.hits files of PROTOCOL.md: exact layout, ranges, and errors that name the file.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "tracer/ray_files.h"
+
+using namespace kdt::tracer;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (fs::temp_directory_path() / ("kdt_test_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
+std::vector<char> bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void write_bytes(const std::string& path, const std::vector<char>& b) {
+  std::ofstream(path, std::ios::binary).write(b.data(), std::streamsize(b.size()));
+}
+
+}  // namespace
+
+TEST_CASE("rays files have the protocol layout and read back in ranges") {
+  const std::string path = temp_path("a.rays");
+  std::vector<Ray> rays(100);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    rays[i] = Ray{{float(i), 1, 2}, 0.5f, {0, -1, 0}, float(i) + 3};
+  }
+  write_rays(path, rays);
+  const auto b = bytes_of(path);
+  REQUIRE(b.size() == 16 + 32 * rays.size());
+  CHECK(std::memcmp(b.data(), "KDTRAYS1", 8) == 0);
+  uint64_t count;
+  std::memcpy(&count, b.data() + 8, 8);
+  CHECK(count == 100);
+  float rec[8];
+  std::memcpy(rec, b.data() + 16 + 32 * 7, 32);
+  CHECK(rec[0] == 7.0f);  // ox oy oz tmin dx dy dz tmax
+  CHECK(rec[3] == 0.5f);
+  CHECK(rec[5] == -1.0f);
+  CHECK(rec[7] == 10.0f);
+
+  RaysReader reader(path);
+  CHECK(reader.count() == 100);
+  std::vector<Ray> part(10);
+  reader.read(40, part);
+  CHECK(part[0].o[0] == 40.0f);
+  CHECK(part[9].o[0] == 49.0f);
+  CHECK_THROWS_AS(reader.read(95, part), RayFileError);
+  CHECK(read_rays(path).size() == 100);
+  fs::remove(path);
+}
+
+TEST_CASE("hits files: layout, streaming writer, no partial file") {
+  const std::string path = temp_path("a.hits");
+  std::vector<Hit> hits = {{1.5f, 7, 0.25f, 0.5f}, {INFINITY, kNoHit, 0, 0}};
+  {
+    HitsWriter w(path, 2);
+    w.append(std::span(hits).first(1));
+    w.append(std::span(hits).subspan(1));
+    CHECK_FALSE(fs::exists(path));  // not before commit
+    w.commit();
+  }
+  const auto b = bytes_of(path);
+  REQUIRE(b.size() == 16 + 32);
+  CHECK(std::memcmp(b.data(), "KDTHITS1", 8) == 0);
+  const auto back = read_hits(path);
+  REQUIRE(back.size() == 2);
+  CHECK(back[0].prim == 7);
+  CHECK(back[0].u == 0.25f);
+  CHECK(back[1].prim == 0xFFFFFFFFu);
+  fs::remove(path);
+
+  {  // abandoned midway: no file, no temporary left behind
+    HitsWriter w(path, 3);
+    w.append(hits);
+    CHECK_THROWS_AS(w.commit(), RayFileError);
+  }
+  CHECK_FALSE(fs::exists(path));
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path())) {
+    CHECK(e.path().string().rfind(path + ".tmp", 0) == std::string::npos);
+  }
+}
+
+TEST_CASE("bad rays files are rejected with the file name and the problem") {
+  const std::string path = temp_path("bad.rays");
+  std::vector<Ray> rays(3);
+  write_rays(path, rays);
+  const auto good = bytes_of(path);
+  auto expect_error = [&](const std::vector<char>& bytes, const std::string& problem) {
+    write_bytes(path, bytes);
+    try {
+      RaysReader r(path);
+      FAIL("accepted a bad file: " << problem);
+    } catch (const RayFileError& e) {
+      const std::string what = e.what();
+      CHECK(what.find(path) != std::string::npos);
+      CHECK(what.find(problem) != std::string::npos);
+    }
+  };
+  auto bad_magic = good;
+  bad_magic[3] = 'X';
+  expect_error(bad_magic, "bad magic");
+  expect_error(std::vector<char>(good.begin(), good.begin() + 10), "short file");
+  expect_error(std::vector<char>(good.begin(), good.end() - 1), "count mismatch");
+  auto huge = good;
+  const uint64_t lie = ~uint64_t{0} / 2;
+  std::memcpy(huge.data() + 8, &lie, 8);
+  expect_error(huge, "count mismatch");
+  auto hits_magic = good;
+  std::memcpy(hits_magic.data(), "KDTHITS1", 8);
+  expect_error(hits_magic, "bad magic");
+  fs::remove(path);
+  CHECK_THROWS_WITH(RaysReader(path), Catch::Contains(path) && Catch::Contains("cannot open"));
+}
