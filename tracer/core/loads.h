@@ -60,10 +60,15 @@ KDT_HD format::TriangleRecord load_triangle(const format::TriangleRecord* p) {
 }
 
 // a[axis] for a three-element array, by selection rather than a run-time index, so that on the
-// device the array stays in registers instead of going to local memory.
+// device the array stays in registers instead of going to local memory. On the host a plain index
+// (g++ turns the selection into unpredictable branches on the split axis).
 template <class T>
 KDT_HD T select_axis(const T (&a)[3], uint32_t axis) {
+#if defined(__CUDA_ARCH__)
   return axis == 0 ? a[0] : (axis == 1 ? a[1] : a[2]);
+#else
+  return a[axis];
+#endif
 }
 
 }  // namespace kdt::tracer

@@ -1,0 +1,46 @@
+# Shared by bench/cpu-trace and bench/embree-compare (sourced): tools, meshes, and the cached tree
+# and ray sets of one mesh under $work/NAME/.
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${KDT_BUILD:-$root/build}
+meshes=${KDT_MESHES:-$root/../shared/meshes}
+work=${KDT_BENCH_WORK:-/tmp/kdt-bench}
+all_meshes=(bunny_res4 spot teapot sponza_dabrovic bunny sibenik sponza_crytek armadillo dragon)
+
+need_tool() {
+  [[ -x $1 ]] || { echo "$(basename "$0"): missing $1 (build first: scripts/build $build)" >&2; exit 1; }
+}
+
+# prepare NAME: builds $work/NAME/scene.kdt and the three ray sets once (reused afterwards).
+prepare() {
+  local name=$1 dir=$work/$1
+  mkdir -p "$dir"
+  if [[ ! -f $dir/scene.kdt ]]; then
+    echo "[$name] kdbuild" >&2
+    "$build/tools/kdbuild" "$meshes/$name.ply" -o "$dir/scene.kdt" --quiet
+  fi
+  if [[ ! -f $dir/ao.rays ]]; then
+    echo "[$name] kdrays" >&2
+    "$build/tools/kdrays" "$dir/scene.kdt" "$dir" >/dev/null
+  fi
+}
+
+# kv KEY LINE: the value of KEY in a key=value line.
+kv() { sed -n "s/.*\b$1=\"\?\([^\" ]*\).*/\1/p" <<<"$2"; }
+
+# write_section FILE HEADING BODY_FILE: replaces (or appends) the "## HEADING" section of FILE.
+write_section() {
+  python3 - "$1" "$2" "$3" <<'PY'
+import re, sys
+path, heading, body_path = sys.argv[1:4]
+body = open(body_path).read().rstrip() + "\n"
+try:
+    text = open(path).read()
+except FileNotFoundError:
+    text = "# Benchmark results\n"
+pattern = re.compile(r"^## " + re.escape(heading) + r"\n.*?(?=^## |\Z)", re.S | re.M)
+section = "## " + heading + "\n\n" + body + "\n"
+text = pattern.sub(lambda m: section, text) if pattern.search(text) else text.rstrip() + "\n\n" + section
+open(path + ".tmp", "w").write(text)
+import os; os.replace(path + ".tmp", path)
+PY
+}
