@@ -51,7 +51,11 @@ int main(int argc, char** argv) {
   app.add_flag("--reproducible", options.reproducible,
                "store 0 as build time and thread count, so that the file is byte-identical across runs");
   app.add_flag("-q,--quiet", quiet, "no progress bar and no summary");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;  // --help: 0; every usage error: 1
+  }
 
   try {
     kdt::builder::TriangleSoup soup = kdt::builder::load_mesh(mesh_path);
