@@ -30,8 +30,8 @@ KDT_HD uint32_t load_ref(const uint32_t* p) {
 #endif
 }
 
-KDT_HD format::TriangleRecord load_triangle(const format::TriangleRecord* p) {
 #if defined(__CUDA_ARCH__)
+KDT_HD format::TriangleRecord load_triangle(const format::TriangleRecord* p) {
   static_assert(sizeof(format::TriangleRecord) == 6 * sizeof(float4));
   const float4* q = reinterpret_cast<const float4*>(p);
   float f[24];
@@ -54,10 +54,11 @@ KDT_HD format::TriangleRecord load_triangle(const format::TriangleRecord* p) {
     t.normal[j] = f[21 + j];
   }
   return t;
-#else
-  return *p;
-#endif
 }
+#else
+// The host reads the record in place (a by-value copy costs 96 bytes of stack traffic per test).
+KDT_HD const format::TriangleRecord& load_triangle(const format::TriangleRecord* p) { return *p; }
+#endif
 
 // a[axis] for a three-element array, by selection rather than a run-time index, so that on the
 // device the array stays in registers instead of going to local memory. On the host a plain index
