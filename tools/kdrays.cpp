@@ -18,7 +18,11 @@ int main(int argc, char** argv) {
   app.add_option("outdir", out_dir, "folder for primary.rays, diffuse.rays, ao.rays")->required();
   app.add_option("--threads", threads, "CPU threads for the primary hits (default: all cores)")
       ->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;  // --help: 0; bad arguments: 1, after CLI11's message
+  }
   try {
     const auto tree = kdt::format::MappedTree::open(tree_path);
     std::error_code ec;

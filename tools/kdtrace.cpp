@@ -254,7 +254,11 @@ int main(int argc, char** argv) {
   rays->needs(hits);
   hits->needs(rays);
   rays->excludes(png);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;  // --help: 0; bad arguments: 1, after CLI11's message
+  }
   if (opt.rays.empty() && opt.png.empty()) {
     std::fprintf(stderr, "kdtrace: error: give --rays IN --hits OUT, or --png OUT\n");
     return 1;
