@@ -1,6 +1,8 @@
 // Tiny float vector helpers for the host+device core (no std:: types, nothing CUDA can't compile).
 #pragma once
 
+#include <math.h>
+
 #include "format/layout.h"
 
 namespace kdt::tracer {
@@ -24,7 +26,7 @@ KDT_HD bool is_finite(float x) { return x - x == 0.0f; }
 
 KDT_HD float min_f(float a, float b) { return a < b ? a : b; }
 KDT_HD float max_f(float a, float b) { return a > b ? a : b; }
-KDT_HD float abs_f(float a) { return a < 0.0f ? -a : a; }
+KDT_HD float abs_f(float a) { return fabsf(a); }  // a sign-bit mask, never a branch
 
 inline constexpr float kInfinity = __builtin_huge_valf();
 inline constexpr float kFloatMax = 3.402823466e+38f;
