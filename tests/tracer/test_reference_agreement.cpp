@@ -2,6 +2,7 @@
 // the benchmark ray sets of PROTOCOL.md (generated in-process, subsampled for the reference).
 #include <catch2/catch.hpp>
 
+#include "builder/build.h"
 #include "builder/triangle_soup.h"
 #include "median_tree.h"
 #include "test_meshes.h"
@@ -17,6 +18,12 @@ namespace {
 std::vector<std::string> meshes() {
   if (kSanitized) return {"bunny_res4.ply", "spot.ply"};
   return {"bunny_res4.ply", "spot.ply", "teapot.ply"};
+}
+
+format::TreeData sah_tree(const builder::TriangleSoup& soup) {
+  builder::BuildOptions options;
+  options.threads = 2;
+  return builder::build_tree(soup, options);
 }
 
 std::vector<tracer::Ray> every_nth(const std::vector<tracer::Ray>& rays, size_t n) {
@@ -51,11 +58,27 @@ TEST_CASE("median-split trees match the reference on random rays") {
   }
 }
 
+TEST_CASE("SAH trees of the builder match the reference on random rays") {
+  std::vector<std::string> names = meshes();
+  if (!kSanitized) names.push_back("bunny.ply");
+  const size_t n = kSanitized ? 200 : 1000;
+  for (const auto& name : names) {
+    SECTION(name) {
+      const auto soup = builder::load_mesh(mesh_path(name));
+      const auto tree = sah_tree(soup);
+      INFO(name << " SAH tree, depth " << tree.scene.max_depth);
+      check_against_reference(soup, tree, rays_from_outside(tree.scene, n, 7), false);
+      check_against_reference(soup, tree, rays_from_inside(tree.scene, n, 8), false);
+      check_against_reference(soup, tree, rays_from_inside(tree.scene, n, 9), true);
+    }
+  }
+}
+
 TEST_CASE("benchmark ray sets match the reference (subsampled)") {
   for (const auto& name : meshes()) {
     SECTION(name) {
       const auto soup = builder::load_mesh(mesh_path(name));
-      const auto tree = median_tree(soup, {2, 32});
+      const auto tree = sah_tree(soup);
       const auto view = format::view_of(tree);
       tracer::BenchmarkRaySets sets;
       if (kSanitized) {

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "box_meshes.h"
+#include "builder/build.h"
 #include "median_tree.h"
 #include "reference.h"
 #include "test_meshes.h"
@@ -114,8 +115,8 @@ TEST_CASE("no ray slips through a shared edge or vertex of a closed mesh") {
   if (!kSanitized) names.push_back("teapot.ply");
   for (const auto& name : names) {
     const auto soup = builder::load_mesh(mesh_path(name));
-    for (uint32_t leaf : {1u, 8u}) {
-      const auto tree = median_tree(soup, {leaf, 32});
+    for (uint32_t leaf : {0u, 1u, 8u}) {  // 0: the builder's SAH tree; else median trees
+      const auto tree = leaf == 0 ? builder::build_tree(soup, {}) : median_tree(soup, {leaf, 32});
       const Leaks l = shoot_at_edges(soup, tree, kSanitized ? 2000 : 20000);
       INFO(name << " (leaf size " << leaf << "): " << l.leaks << " leaks in " << l.rays << " rays");
       CHECK(l.rays > 1000);
