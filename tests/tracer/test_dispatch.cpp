@@ -211,7 +211,7 @@ TEST_CASE("trace_dispatched rejects bad arguments") {
   for (const auto& b : empty.backends) CHECK(b.batches == 0);
 }
 
-TEST_CASE("--devices lists are parsed and checked") {
+TEST_CASE("device lists of --devices are parsed and checked") {
   CHECK(parse_device_list("all", 3) == std::vector<int>{0, 1, 2});
   CHECK(parse_device_list("0", 1) == std::vector<int>{0});
   CHECK(parse_device_list("2,0", 4) == std::vector<int>{2, 0});
