@@ -73,7 +73,8 @@ std::string Agreement::summary() const {
   s << rays << " rays, " << hits << " reference hits: " << same_answer << " same answer ("
     << 100.0 * same_fraction() << "%, " << ties << " exact ties), " << tolerated << " within tolerance, " << failures
     << " failures; " << clear << " clear rays (no graze), of those " << 100.0 * clear_same_fraction()
-    << "% same; max distance error " << max_distance_error << " (x cos / (t + D/|d|))";
+    << "% same; max distance error " << max_distance_error << " (x cos / (t + D/|d|)), max barycentric error "
+    << max_barycentric_error << " (x cos)";
   return s.str();
 }
 
@@ -121,6 +122,9 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
         a.max_distance_error =
             std::max(a.max_distance_error, err * std::min(mine->cosine, 1.0) / (std::fabs(mine->t) + diagonal / scale));
         ok = err <= tol(*mine);
+        const double bary = (std::fabs(double(h.u) - mine->u) + std::fabs(double(h.v) - mine->v)) * std::min(mine->cosine, 1.0);
+        a.max_barycentric_error = std::max(a.max_barycentric_error, bary);
+        ok = ok && bary <= kBarycentricTol;
         if (!occlusion) {
           // No solid reference hit may lie nearer than the reported one by more than the tolerance.
           for (const RefHit* x : solid) {

@@ -44,6 +44,8 @@ class ReferenceTracer {
 //    loses precision as 1/cos); the same bound decides whether two candidates are "tied".
 inline constexpr double kGrazeMargin = 3e-5;
 inline constexpr double kDistanceTol = 1e-5;
+//  - barycentrics: (|u - u_ref| + |v - v_ref|) * cos <= kBarycentricTol.
+inline constexpr double kBarycentricTol = 1e-4;
 
 struct Agreement {
   size_t rays = 0;
@@ -55,6 +57,7 @@ struct Agreement {
   size_t failures = 0;
   size_t clear_same = 0;      // of the clear rays: same answer
   double max_distance_error = 0;  // max |t - t_ref| * cos / (t_ref + D/|d|) over hits
+  double max_barycentric_error = 0;  // max |u - u_ref| + |v - v_ref| (cos-weighted) over hits
   std::vector<std::string> examples;  // the first failures, described
   std::vector<std::string> tolerated_examples;
 
