@@ -2,5 +2,5 @@
 # rays, watertightness, ray/hit files. Every test_*.cpp here joins test_tracer.
 file(GLOB KDT_TRACER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_tracer ${KDT_TRACER_TEST_SOURCES} median_tree.cpp reference.cpp)
-target_link_libraries(test_tracer PRIVATE kdt_catch_main kdt_test_support kdt_tracer kdt_builder)
+target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_tracer kdt_builder)
 catch_discover_tests(test_tracer)
