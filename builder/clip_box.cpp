@@ -83,30 +83,36 @@ float float_up(double d) {
 }
 
 // Interval pass. Returns false if empty; throws Uncertain_conversion_exception when a side test
-// cannot be decided.
+// cannot be decided, or when the intervals around the exact minimum (maximum) do not round to one
+// float: the result is then always the exact float floor (ceiling), as from the exact pass. That
+// happens almost only when the exact value is itself a float (say a computed vertex lying on a
+// later split plane), which is exactly when a bound one ulp off would change the classification.
 bool clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
   using I = CGAL::Interval_nt<false>;
-  double min_inf[3], max_sup[3];
+  double min_inf[3], min_sup[3], max_inf[3], max_sup[3];
   {
     CGAL::Protect_FPU_rounding<true> rounding_upward;
     Point<I> poly[kMaxVertices];
     const int n = clip_polygon<I>(v, box, cut, poly);
     if (n == 0) return false;
     for (int k = 0; k < 3; ++k) {
-      min_inf[k] = std::numeric_limits<double>::infinity();
-      max_sup[k] = -std::numeric_limits<double>::infinity();
+      min_inf[k] = min_sup[k] = std::numeric_limits<double>::infinity();
+      max_inf[k] = max_sup[k] = -std::numeric_limits<double>::infinity();
       for (int i = 0; i < n; ++i) {
         const I& x = poly[i].x[k];
         min_inf[k] = std::min(min_inf[k], x.inf());
+        min_sup[k] = std::min(min_sup[k], x.sup());
+        max_inf[k] = std::max(max_inf[k], x.inf());
         max_sup[k] = std::max(max_sup[k], x.sup());
       }
     }
   }
-  // The exact minimum is >= min_inf, the maximum <= max_sup: rounding those outward is conservative
-  // (and at most an ulp or so looser than the exact float floor).
+  // The exact minimum lies in [min_inf, min_sup], the maximum in [max_inf, max_sup].
   for (int k = 0; k < 3; ++k) {
     out.lo[k] = float_down(min_inf[k]);
     out.hi[k] = float_up(max_sup[k]);
+    if (out.lo[k] != float_down(min_sup[k]) || out.hi[k] != float_up(max_inf[k]))
+      throw CGAL::Uncertain_conversion_exception("clip_bounds: float rounding undecided");
   }
   return true;
 }

@@ -42,14 +42,7 @@ struct Split {
 class Builder {
  public:
   Builder(const std::vector<Triangle>& tris, const SweepParams& params)
-      : tris_(tris), params_(params), planar_(tris.size()) {
-    for (size_t t = 0; t < tris.size(); ++t) {
-      uint8_t mask = 0;
-      for (int k = 0; k < 3; ++k)
-        if (tris[t][0][k] == tris[t][1][k] && tris[t][1][k] == tris[t][2][k]) mask |= uint8_t(1u << k);
-      planar_[t] = mask;
-    }
-  }
+      : tris_(tris), params_(params) {}
 
   std::unique_ptr<TmpNode> build(NodeWork& w, int depth, double weight) {
     const uint32_t n = uint32_t(w.ids.size());
@@ -155,23 +148,25 @@ class Builder {
     const int k = s.axis;
     const uint32_t p_bits = order_bits(s.pos);
 
-    // Classify. One-sided: bounds strictly below (above) the plane, or lying in it (planar
-    // triangles go to the side the sweep chose). Everything else touches the plane: both, and
-    // the exact clip below decides for each child.
+    // Classify by the clipped bounds [lo, hi] on axis k, exactly as the sweep counted (Wald &
+    // Havran): hi <= p (ends at or before the plane) left only, lo >= p (starts at or after it)
+    // right only, lo = hi = p (flat in the plane) the side the sweep chose, lo < p < hi both.
+    // A triangle that only touches the plane from one side stays on that side: rays crossing
+    // the plane visit both cells with closed intervals and find it there.
     std::vector<uint8_t> side(n, kBoth);
     for (uint64_t e : w.ev[k]) {
       const uint32_t l = event_local(e), pb = event_pos_bits(e);
       switch (event_type(e)) {
         case EventType::kEnd:
-          if (pb < p_bits) side[l] = kLeft;
+          if (pb <= p_bits) side[l] = kLeft;
           break;
         case EventType::kStart:
-          if (pb > p_bits) side[l] = kRight;
+          if (pb >= p_bits) side[l] = kRight;
           break;
         case EventType::kPlanar:
           if (pb < p_bits) side[l] = kLeft;
           else if (pb > p_bits) side[l] = kRight;
-          else if (planar_[w.ids[l]] & (1u << k)) side[l] = s.planar_left ? kLeft : kRight;
+          else side[l] = s.planar_left ? kLeft : kRight;
           break;
       }
     }
@@ -180,7 +175,10 @@ class Builder {
     left.box.hi[k] = s.pos;
     right.box.lo[k] = s.pos;
 
-    // Clip the straddling triangles to both children.
+    // Clip the straddling triangles to both children. Their exact extent crosses the plane
+    // (clip_bounds gives the exact float floor and ceiling, so lo < p < hi holds exactly), so
+    // each side keeps a piece that reaches off the plane; a side whose piece came out empty or
+    // flat in the plane would need no reference and is dropped, as Wald & Havran do.
     std::vector<uint32_t> straddlers;
     for (uint32_t l = 0; l < n; ++l)
       if (side[l] == kBoth) straddlers.push_back(l);
@@ -191,8 +189,10 @@ class Builder {
       for (size_t j = begin; j < end; ++j) {
         const Triangle& t = tris_[w.ids[straddlers[j]]];
         uint8_t bits = 0;
-        if (clip_bounds(t[0], t[1], t[2], left.box, left_bounds[j])) bits |= 1;
-        if (clip_bounds(t[0], t[1], t[2], right.box, right_bounds[j])) bits |= 2;
+        if (clip_bounds(t[0], t[1], t[2], left.box, left_bounds[j]) && left_bounds[j].lo[k] < s.pos)
+          bits |= 1;
+        if (clip_bounds(t[0], t[1], t[2], right.box, right_bounds[j]) && right_bounds[j].hi[k] > s.pos)
+          bits |= 2;
         in_child[j] = bits;
       }
     };
@@ -268,7 +268,6 @@ class Builder {
 
   const std::vector<Triangle>& tris_;
   const SweepParams& params_;
-  std::vector<uint8_t> planar_;  // bit k: the triangle lies in a plane x_k = const
   std::atomic<uint64_t> done_{0}, next_report_{0};
   std::mutex progress_mutex_;
 };

@@ -6,12 +6,12 @@
 
 namespace kdt::test {
 
-std::optional<ExactBounds> exact_clip_bounds(const Tri& t, const Box3f& b) {
+std::vector<ExactPoint> exact_clip_points(const Tri& t, const Box3f& b) {
   using K = CGAL::Exact_predicates_exact_constructions_kernel;
   const auto p = [](const Vec3f& v) { return K::Point_3(v[0], v[1], v[2]); };
   const K::Iso_cuboid_3 box(K::Point_3(b.lo[0], b.lo[1], b.lo[2]), K::Point_3(b.hi[0], b.hi[1], b.hi[2]));
   const auto result = CGAL::intersection(K::Triangle_3(p(t[0]), p(t[1]), p(t[2])), box);
-  if (!result) return std::nullopt;
+  if (!result) return {};
   std::vector<K::Point_3> points;
   struct Collect {
     std::vector<K::Point_3>& out;
@@ -23,13 +23,20 @@ std::optional<ExactBounds> exact_clip_bounds(const Tri& t, const Box3f& b) {
     void operator()(const std::vector<K::Point_3>& poly) const { out.insert(out.end(), poly.begin(), poly.end()); }
   };
   boost::apply_visitor(Collect{points}, *result);
+  std::vector<ExactPoint> out;
+  for (const auto& q : points) out.push_back({CGAL::exact(q[0]), CGAL::exact(q[1]), CGAL::exact(q[2])});
+  return out;
+}
+
+std::optional<ExactBounds> exact_clip_bounds(const Tri& t, const Box3f& b) {
+  const std::vector<ExactPoint> points = exact_clip_points(t, b);
+  if (points.empty()) return std::nullopt;
   ExactBounds eb;
   for (int k = 0; k < 3; ++k) {
-    eb.lo[k] = eb.hi[k] = CGAL::exact(points[0][k]);
+    eb.lo[k] = eb.hi[k] = points[0][k];
     for (const auto& q : points) {
-      const CGAL::Exact_rational x = CGAL::exact(q[k]);
-      if (x < eb.lo[k]) eb.lo[k] = x;
-      if (x > eb.hi[k]) eb.hi[k] = x;
+      if (q[k] < eb.lo[k]) eb.lo[k] = q[k];
+      if (q[k] > eb.hi[k]) eb.hi[k] = q[k];
     }
   }
   return eb;

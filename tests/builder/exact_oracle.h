@@ -30,8 +30,12 @@ inline bool exactly_intersects(const Tri& t, const Box3f& b) {
   return CGAL::do_intersect(K::Triangle_3(p(t[0]), p(t[1]), p(t[2])), box);
 }
 
-// Exact bounds of triangle ∩ closed box (CGAL's exact construction), as exact rationals;
-// nullopt when empty.
+// The vertices of triangle ∩ closed box (CGAL's exact construction: a point, a segment or a
+// convex polygon), as exact rationals; empty when they do not meet.
+using ExactPoint = std::array<CGAL::Exact_rational, 3>;
+std::vector<ExactPoint> exact_clip_points(const Tri& t, const Box3f& b);
+
+// Exact bounds of triangle ∩ closed box, as exact rationals; nullopt when empty.
 struct ExactBounds {
   std::array<CGAL::Exact_rational, 3> lo, hi;
 };

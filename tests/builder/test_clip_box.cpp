@@ -37,13 +37,15 @@ void check_against_exact(const Tri& t, const Box3f& box) {
   REQUIRE(ours == kdt::test::exactly_intersects(t, box));
   if (!ours) return;
   for (int k = 0; k < 3; ++k) {
-    // Conservative: contains the exact clipped polygon; inside the box; and tight.
+    // The exact float floor (ceiling) of the exact bounds: conservative, inside the box, and one
+    // ulp further would cut the polygon (the sweep classifies by these bounds: lo < p iff the
+    // exact minimum is < p).
     CHECK(CGAL::Exact_rational(double(out.lo[k])) <= exact->lo[k]);
     CHECK(CGAL::Exact_rational(double(out.hi[k])) >= exact->hi[k]);
     CHECK(out.lo[k] >= box.lo[k]);
     CHECK(out.hi[k] <= box.hi[k]);
-    CHECK(CGAL::Exact_rational(double(ulps_away(out.lo[k], 4, INFINITY))) > exact->lo[k]);
-    CHECK(CGAL::Exact_rational(double(ulps_away(out.hi[k], 4, -INFINITY))) < exact->hi[k]);
+    CHECK(CGAL::Exact_rational(double(ulps_away(out.lo[k], 1, INFINITY))) > exact->lo[k]);
+    CHECK(CGAL::Exact_rational(double(ulps_away(out.hi[k], 1, -INFINITY))) < exact->hi[k]);
   }
 }
 
@@ -102,6 +104,10 @@ TEST_CASE("clip_bounds on touching, flat, tiny and huge cases", "[clip]") {
                       Box3f{{-1e6f, -1e6f, -1e6f}, {1e6f, 1e6f, 1e6f}});
   check_against_exact({{{-1e6f, -1e6f, 0}, {1e6f, -1e6f, 1}, {0, 1e6f, -1}}},
                       Box3f{{0.1f, 0.1f, -1e-3f}, {0.1000001f, 0.1000001f, 1e-3f}});
+  // Computed vertices whose exact coordinate is a float though their intervals are not points
+  // (y = 3 * (1/3) = 1 where the edges cross x = 0): the bounds must still be exactly 1.
+  check_against_exact({{{-1, 0, 0}, {2, 3, 0}, {2, 3, 1}}}, Box3f{{0, -5, -5}, {5, 5, 5}});
+  check_against_exact({{{-1, 0, 0}, {2, -3, 0}, {2, -3, 1}}}, Box3f{{0, -5, -5}, {5, 5, 5}});
   // Far from the origin.
   check_against_exact({{{1e6f, 1e6f, 1e6f}, {1e6f + 1, 1e6f, 1e6f + 0.5f}, {1e6f, 1e6f + 1, 1e6f + 1}}},
                       Box3f{{1e6f + 0.25f, 1e6f, 1e6f}, {1e6f + 2, 1e6f + 0.5f, 1e6f + 2}});

@@ -1,7 +1,12 @@
-// Every kept triangle that meets a leaf's closed box (decided exactly by CGAL) is referenced by
-// that leaf. Only exception: a triangle lying in the plane of a face of the leaf box, which Wald
-// & Havran assign to one side of that plane; it must then be referenced by a leaf on the other
-// side whose box meets it in that face.
+// What ray tracing needs from the leaves, with CGAL's exact predicates and constructions as the
+// oracle. A kept triangle that meets a leaf's closed box in more than the box's boundary (it
+// reaches into the open box) must be referenced by that leaf. One that meets the closed box only
+// in its boundary (the exact piece lies in one face plane: it touches the face from outside, or
+// lies in it) may be left to the neighbours (Wald & Havran put a triangle that ends at a split
+// plane on its own side only, and one lying in the plane on one side): then some leaf that
+// references it must meet it in the part of the face the two leaves share. Rays crossing a face
+// visit the cells on both sides at the crossing (the tracer treats planes as belonging to both
+// children), so the hit is found there.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -30,11 +35,24 @@ bool overlaps(const Box3f& a, const Box3f& b) {
   return true;
 }
 
-// Lies in the plane of a face of BOX (on an axis where the box is not flat).
-bool lies_in_face(const Tri& t, const Box3f& box) {
+// Whether triangle ∩ closed BOX (known to be non-empty) lies in one face plane of BOX, on an axis
+// where the box is not flat. Fast exact case: the triangle lies wholly on the outer side of a face
+// plane (float comparisons of its vertices). Otherwise CGAL's exact construction of the piece.
+bool in_box_boundary(const Tri& t, const Box3f& box) {
   for (int k = 0; k < 3; ++k) {
-    if (!(t[0][k] == t[1][k] && t[1][k] == t[2][k]) || box.lo[k] == box.hi[k]) continue;
-    if (t[0][k] == box.lo[k] || t[0][k] == box.hi[k]) return true;
+    if (box.lo[k] == box.hi[k]) continue;
+    if (std::max({t[0][k], t[1][k], t[2][k]}) <= box.lo[k]) return true;
+    if (std::min({t[0][k], t[1][k], t[2][k]}) >= box.hi[k]) return true;
+  }
+  const std::vector<kdt::test::ExactPoint> piece = kdt::test::exact_clip_points(t, box);
+  REQUIRE(!piece.empty());  // CGAL's predicate and construction agree
+  for (int k = 0; k < 3; ++k) {
+    if (box.lo[k] == box.hi[k]) continue;
+    for (const float face : {box.lo[k], box.hi[k]}) {
+      const CGAL::Exact_rational c(face);
+      if (std::all_of(piece.begin(), piece.end(), [&](const kdt::test::ExactPoint& q) { return q[k] == c; }))
+        return true;
+    }
   }
   return false;
 }
@@ -104,8 +122,10 @@ void check_no_lost_triangles(const kdt::builder::TriangleSoup& soup, const kdt::
   };
   std::vector<Leaf> leaves;
   std::vector<std::vector<uint32_t>> leaves_of(tris.size());
+  size_t stray = 0;  // references to a triangle that does not meet the leaf's box
   kdt::test::for_each_leaf(tree, [&](uint32_t, const Box3f& box, std::span<const uint32_t> refs) {
     REQUIRE(std::is_sorted(refs.begin(), refs.end()));
+    for (uint32_t r : refs) stray += !kdt::test::exactly_intersects(tris.at(r), box);
     for (uint32_t r : refs) leaves_of.at(r).push_back(uint32_t(leaves.size()));
     leaves.push_back({box, std::vector<uint32_t>(refs.begin(), refs.end())});
   });
@@ -118,8 +138,8 @@ void check_no_lost_triangles(const kdt::builder::TriangleSoup& soup, const kdt::
       if (!overlaps(bounds_of(tris[t]), leaf.box) || !kdt::test::exactly_intersects(tris[t], leaf.box)) continue;
       ++checked;
       if (std::binary_search(leaf.refs.begin(), leaf.refs.end(), t)) continue;
-      if (lies_in_face(tris[t], leaf.box)) {
-        // Assigned to the other side of the face: some leaf holding it meets it there.
+      if (in_box_boundary(tris[t], leaf.box)) {
+        // Left to the leaves across the face: one that references it meets it in the common face.
         ++in_face;
         bool covered = false;
         for (uint32_t other : leaves_of[t]) {
@@ -138,7 +158,7 @@ void check_no_lost_triangles(const kdt::builder::TriangleSoup& soup, const kdt::
     }
   }
   INFO(soup.source << ": " << leaves.size() << " leaves, " << checked << " (leaf, triangle) contacts, "
-                   << in_face << " in a face plane");
+                   << in_face << " only in the box boundary");
   if (!missing.empty()) {
     const auto& [l, t] = missing.front();
     const Box3f& b = leaves[l].box;
@@ -146,6 +166,7 @@ void check_no_lost_triangles(const kdt::builder::TriangleSoup& soup, const kdt::
                      << b.hi[0] << "," << b.hi[1] << "," << b.hi[2] << "] but is not referenced; "
                      << missing.size() << " such contacts");
   }
+  CHECK(stray == 0);
   CHECK(checked >= tris.size());
   for (size_t t = 0; t < tris.size(); ++t) CHECK(!leaves_of[t].empty());
 }

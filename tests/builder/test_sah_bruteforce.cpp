@@ -1,8 +1,10 @@
 // The sweep builder against a deliberately simple O(N^2)-per-node builder written here: same
 // cost model, same candidate planes (the faces of each triangle's clipped bounds), counts
 // N_L / N_P / N_R found by looping over all triangles of the node. Both share only clip_bounds,
-// which test_clip_box checks against CGAL's exact construction. The trees must be identical and
-// their SAH costs equal.
+// which test_clip_box checks against CGAL's exact construction. Triangles go to the children by
+// Wald & Havran's rule, and at every split the counts costed must be the children's sizes (the
+// SAH estimate is the cost of the split made). The trees must be identical and their SAH costs
+// equal.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -43,7 +45,6 @@ struct BruteBuilder {
     const double factor = (nl == 0 || nr == 0) ? 1.0 - bonus : 1.0;
     return kt + ki * (pl * double(nl) + pr * double(nr)) * factor;
   }
-  bool planar(uint32_t t, int k) const { return tris[t][0][k] == tris[t][1][k] && tris[t][1][k] == tris[t][2][k]; }
 
   std::unique_ptr<BruteNode> build(const std::vector<Item>& items, const Box3f& box, int depth) const {
     auto node = std::make_unique<BruteNode>();
@@ -55,6 +56,7 @@ struct BruteBuilder {
     int best_axis = -1;
     float best_pos = 0;
     bool best_left = true;
+    size_t best_counts[3] = {0, 0, 0};  // N_L, N_R, N_P of the best plane
     if (n > leaf_size && depth < max_depth && a > 0) {
       for (int k = 0; k < 3; ++k) {
         for (const Item& candidate : items) {
@@ -77,6 +79,7 @@ struct BruteBuilder {
             // Ties: lower axis, then lower position (as a sweep over x, y, z in order finds them).
             if (c < best || (c == best && (k < best_axis || (k == best_axis && p < best_pos)))) {
               best = c, best_axis = k, best_pos = p, best_left = c_left <= c_right;
+              best_counts[0] = nl, best_counts[1] = nr, best_counts[2] = np;
             }
           }
         }
@@ -91,18 +94,28 @@ struct BruteBuilder {
     Box3f below = box, above = box;
     below.hi[k] = p;
     above.lo[k] = p;
+    // Wald & Havran's classification, from the clipped bounds [lo, hi] on axis k: hi <= p below
+    // only, lo >= p above only, flat at p the cheaper side, lo < p < hi both (clipped again).
     std::vector<Item> left, right;
     for (const Item& it : items) {
-      if (it.bounds.hi[k] < p) left.push_back(it);
-      else if (it.bounds.lo[k] > p) right.push_back(it);
-      else if (it.bounds.lo[k] == p && it.bounds.hi[k] == p && planar(it.tri, k)) (best_left ? left : right).push_back(it);
+      const float lo = it.bounds.lo[k], hi = it.bounds.hi[k];
+      if (lo == p && hi == p) (best_left ? left : right).push_back(it);
+      else if (hi <= p) left.push_back(it);
+      else if (lo >= p) right.push_back(it);
       else {
         const Tri& t = tris[it.tri];
         Item clipped{it.tri, {}};
-        if (kdt::builder::clip_bounds(t[0], t[1], t[2], below, clipped.bounds)) left.push_back(clipped);
-        if (kdt::builder::clip_bounds(t[0], t[1], t[2], above, clipped.bounds)) right.push_back(clipped);
+        if (kdt::builder::clip_bounds(t[0], t[1], t[2], below, clipped.bounds) && clipped.bounds.lo[k] < p)
+          left.push_back(clipped);
+        if (kdt::builder::clip_bounds(t[0], t[1], t[2], above, clipped.bounds) && clipped.bounds.hi[k] > p)
+          right.push_back(clipped);
       }
     }
+    // The cost the search found is the cost of the split made: its counts are the children's.
+    const size_t best_nl = best_counts[0] + (best_left ? best_counts[2] : 0);
+    const size_t best_nr = best_counts[1] + (best_left ? 0 : best_counts[2]);
+    REQUIRE(left.size() == best_nl);
+    REQUIRE(right.size() == best_nr);
     node->axis = k;
     node->split = p;
     node->child[0] = build(left, below, depth + 1);
