@@ -14,11 +14,11 @@ need_tool() {
 prepare() {
   local name=$1 dir=$work/$1
   mkdir -p "$dir"
-  if [[ ! -f $dir/scene.kdt ]]; then
+  if [[ ! -f $dir/scene.kdt || $build/tools/kdbuild -nt $dir/scene.kdt ]]; then  # rebuilt with a newer kdbuild
     echo "[$name] kdbuild" >&2
     "$build/tools/kdbuild" "$meshes/$name.ply" -o "$dir/scene.kdt" --quiet
   fi
-  if [[ ! -f $dir/ao.rays ]]; then
+  if [[ ! -f $dir/ao.rays || $dir/scene.kdt -nt $dir/ao.rays ]]; then
     echo "[$name] kdrays" >&2
     "$build/tools/kdrays" "$dir/scene.kdt" "$dir" >/dev/null
   fi
