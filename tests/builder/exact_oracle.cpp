@@ -42,8 +42,9 @@ std::optional<ExactBounds> exact_clip_bounds(const Tri& t, const Box3f& b) {
   return eb;
 }
 
-void for_each_leaf(const format::TreeData& tree,
-                   const std::function<void(uint32_t, const Box3f&, std::span<const uint32_t>)>& visit) {
+// Visits every node with its box, walking down from the scene box.
+static void for_each_node(const format::TreeData& tree,
+                          const std::function<void(uint32_t, const Box3f&, const format::Node&)>& visit) {
   Box3f root;
   for (int k = 0; k < 3; ++k) root.lo[k] = tree.scene.bounds_min[k], root.hi[k] = tree.scene.bounds_max[k];
   std::vector<std::pair<uint32_t, Box3f>> stack{{0, root}};
@@ -51,10 +52,8 @@ void for_each_leaf(const format::TreeData& tree,
     const auto [index, box] = stack.back();
     stack.pop_back();
     const format::Node& n = tree.nodes.at(index);
-    if (n.is_leaf()) {
-      visit(index, box, std::span<const uint32_t>(tree.leaf_refs).subspan(n.first_ref, n.ref_count()));
-      continue;
-    }
+    visit(index, box, n);
+    if (n.is_leaf()) continue;
     Box3f below = box, above = box;
     below.hi[n.axis()] = n.split;
     above.lo[n.axis()] = n.split;
@@ -63,31 +62,25 @@ void for_each_leaf(const format::TreeData& tree,
   }
 }
 
+void for_each_leaf(const format::TreeData& tree,
+                   const std::function<void(uint32_t, const Box3f&, std::span<const uint32_t>)>& visit) {
+  for_each_node(tree, [&](uint32_t index, const Box3f& box, const format::Node& n) {
+    if (n.is_leaf())
+      visit(index, box, std::span<const uint32_t>(tree.leaf_refs).subspan(n.first_ref, n.ref_count()));
+  });
+}
+
 double tree_sah_cost(const format::TreeData& tree, double traversal_cost, double intersection_cost) {
   const auto area = [](const Box3f& b) {
     const double d[3] = {double(b.hi[0]) - b.lo[0], double(b.hi[1]) - b.lo[1], double(b.hi[2]) - b.lo[2]};
     return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
   };
-  Box3f root;
-  for (int k = 0; k < 3; ++k) root.lo[k] = tree.scene.bounds_min[k], root.hi[k] = tree.scene.bounds_max[k];
-  const double root_area = area(root);
-  double cost = 0;
-  std::vector<std::pair<uint32_t, Box3f>> stack{{0, root}};
-  while (!stack.empty()) {
-    const auto [index, box] = stack.back();
-    stack.pop_back();
-    const format::Node& n = tree.nodes.at(index);
-    if (n.is_leaf()) {
-      cost += intersection_cost * double(n.ref_count()) * area(box) / root_area;
-      continue;
-    }
-    cost += traversal_cost * area(box) / root_area;
-    Box3f below = box, above = box;
-    below.hi[n.axis()] = n.split;
-    above.lo[n.axis()] = n.split;
-    stack.push_back({n.first_child(), below});
-    stack.push_back({n.first_child() + 1, above});
-  }
+  double root_area = 0, cost = 0;
+  for_each_node(tree, [&](uint32_t index, const Box3f& box, const format::Node& n) {
+    if (index == 0) root_area = area(box);
+    const double weight = n.is_leaf() ? intersection_cost * double(n.ref_count()) : traversal_cost;
+    cost += weight * area(box) / root_area;
+  });
   return cost;
 }
 
