@@ -14,6 +14,7 @@
 #include "builder/bfs_layout.h"
 #include "builder/degenerate.h"
 #include "builder/plucker_records.h"
+#include "builder/record_order.h"
 #include "builder/sweep_build.h"
 #include "format/tree_stats.h"
 
@@ -81,11 +82,18 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
     scene.frame_origin[k] = float(0.5 * (double(box.lo[k]) + double(box.hi[k])));
   }
   const std::array<float, 3> origin = {scene.frame_origin[0], scene.frame_origin[1], scene.frame_origin[2]};
+  const std::vector<uint32_t> old_of_new = depth_first_record_order(layout.nodes, layout.leaf_refs, tris.size());
   data.triangles.resize(tris.size());
+  std::vector<uint32_t> record_faces(tris.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t < r.end(); ++t)
-      data.triangles[t] = make_record(tris[t][0], tris[t][1], tris[t][2], origin);
+    for (size_t k = r.begin(); k < r.end(); ++k) {
+      const Triangle& t = tris[old_of_new[k]];
+      data.triangles[k] = make_record(t[0], t[1], t[2], origin);
+      record_faces[k] = face_ids[old_of_new[k]];
+    }
   });
+  bool identity = true;
+  for (size_t k = 0; k < record_faces.size() && identity; ++k) identity = record_faces[k] == k;
   scene.node_count = uint32_t(layout.nodes.size());
   scene.ref_count = uint32_t(layout.leaf_refs.size());
   scene.triangle_count = uint32_t(tris.size());
@@ -93,7 +101,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   scene.mesh_face_count = uint32_t(faces);
   data.nodes = std::move(layout.nodes);
   data.leaf_refs = std::move(layout.leaf_refs);
-  if (dropped > 0) data.face_ids = std::move(face_ids);  // empty = identity
+  if (!identity) data.face_ids = std::move(record_faces);  // empty = identity
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   format::BuildInfo& info = data.build_info;

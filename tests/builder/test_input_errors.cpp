@@ -2,6 +2,7 @@
 // counted, and the face ids of the rest still right. Also the polygon fan split.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -107,14 +108,16 @@ TEST_CASE("zero-area triangles are dropped and counted; face ids map records to 
   CHECK(tree.build_info.dropped_degenerate == 3);
   CHECK(tree.scene.triangle_count == 3);
   CHECK(tree.scene.mesh_face_count == 6);
-  CHECK(tree.face_ids == std::vector<uint32_t>{0, 2, 4});
+  // Records are in tree order (builder/record_order.h): the ids are the kept faces, in some order.
+  std::vector<uint32_t> kept = tree.face_ids;
+  std::sort(kept.begin(), kept.end());
+  CHECK(kept == std::vector<uint32_t>{0, 2, 4});
   for (uint32_t r = 0; r < 3; ++r) {  // records are those faces (v0 relative to the frame origin)
     const auto& a = soup.vertices[soup.triangles[tree.face_ids[r]][0]];
     for (int k = 0; k < 3; ++k) CHECK(double(tree.triangles[r].v0[k]) + tree.scene.frame_origin[k] == Approx(a[k]).margin(1e-6));
   }
-  // Nothing dropped: face ids stay empty (identity).
+  // Nothing dropped: nothing counted.
   const auto clean = kdt::builder::build_tree(kdt::test::random_triangles(20, 1, 0.1f), {});
-  CHECK(clean.face_ids.empty());
   CHECK(clean.build_info.dropped_degenerate == 0);
   // Nothing left: an InputError.
   kdt::builder::TriangleSoup flat;
