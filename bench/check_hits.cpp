@@ -48,9 +48,9 @@ int main(int argc, char** argv) {
     const auto a = test::compare_to_reference(soup, diag, sub_rays, sub_hits, occlusion);
     std::fprintf(stderr, "check_hits: reference: %s\n", a.summary().c_str());
     for (const auto& e : a.examples) std::fprintf(stderr, "check_hits: failure: %s\n", e.c_str());
-    std::printf("ref_rays=%zu ref_same=%.6f ref_clear_same=%.6f ref_tolerated=%zu ref_failures=%zu ref_max_dist_err=%.3g ref_max_bary_err=%.3g",
+    std::printf("ref_rays=%zu ref_same=%.6f ref_clear_same=%.6f ref_tolerated=%zu ref_failures=%zu ref_max_dist_err=%.3g ref_max_pos_err=%.3g",
                 a.rays, a.same_fraction(), a.clear_same_fraction(), a.tolerated, a.failures, a.max_distance_error,
-                a.max_barycentric_error);
+                a.max_position_error);
     if (!other_path.empty()) {
       const auto other = tracer::read_hits(other_path);
       if (other.size() != rays.size()) throw std::runtime_error(other_path + ": count differs from " + rays_path);

@@ -120,7 +120,7 @@ struct SceneInfo {
   uint32_t ref_count;
   uint32_t triangle_count;
   uint32_t max_depth;     // deepest leaf (root = depth 0); tracers size their stacks from it
-  uint32_t mesh_face_count;  // faces of the source mesh (face ids are below this)
+  uint32_t mesh_face_count;  // triangles of the source mesh as loaded, polygons split (face ids are below this)
   uint32_t reserved[2];
 };
 static_assert(sizeof(SceneInfo) == 64);

@@ -73,8 +73,8 @@ std::string Agreement::summary() const {
   s << rays << " rays, " << hits << " reference hits: " << same_answer << " same answer ("
     << 100.0 * same_fraction() << "%, " << ties << " exact ties), " << tolerated << " within tolerance, " << failures
     << " failures; " << clear << " clear rays (no graze), of those " << 100.0 * clear_same_fraction()
-    << "% same; max distance error " << max_distance_error << " (x cos / (t + D/|d|)), max barycentric error "
-    << max_barycentric_error << " (x cos)";
+    << "% same; max distance error " << max_distance_error << " (x cos / (t + D/|d|)), max position error "
+    << max_position_error << " (x cos / (t|d| + D))";
   return s.str();
 }
 
@@ -122,9 +122,15 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
         a.max_distance_error =
             std::max(a.max_distance_error, err * std::min(mine->cosine, 1.0) / (std::fabs(mine->t) + diagonal / scale));
         ok = err <= tol(*mine);
-        const double bary = (std::fabs(double(h.u) - mine->u) + std::fabs(double(h.v) - mine->v)) * std::min(mine->cosine, 1.0);
-        a.max_barycentric_error = std::max(a.max_barycentric_error, bary);
-        ok = ok && bary <= kBarycentricTol;
+        const auto& face = soup.triangles[h.prim];
+        const V p0 = vec(soup.vertices[face[0]]), e1 = sub(vec(soup.vertices[face[1]]), p0),
+                e2 = sub(vec(soup.vertices[face[2]]), p0);
+        const double du = double(h.u) - mine->u, dv = double(h.v) - mine->v;
+        const V shift = {du * e1[0] + dv * e2[0], du * e1[1] + dv * e2[1], du * e1[2] + dv * e2[2]};
+        const double reach = std::fabs(mine->t) * scale + diagonal;
+        const double pos_err = std::sqrt(dot(shift, shift));
+        a.max_position_error = std::max(a.max_position_error, pos_err * std::min(mine->cosine, 1.0) / reach);
+        ok = ok && pos_err <= kPositionTol * reach / std::max(mine->cosine, 1e-3);
         if (!occlusion) {
           // No solid reference hit may lie nearer than the reported one by more than the tolerance.
           for (const RefHit* x : solid) {

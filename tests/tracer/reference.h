@@ -44,8 +44,10 @@ class ReferenceTracer {
 //    loses precision as 1/cos); the same bound decides whether two candidates are "tied".
 inline constexpr double kGrazeMargin = 3e-5;
 inline constexpr double kDistanceTol = 1e-5;
-//  - barycentrics: (|u - u_ref| + |v - v_ref|) * cos <= kBarycentricTol.
-inline constexpr double kBarycentricTol = 1e-4;
+//  - the hit point the barycentrics give, v0 + u e1 + v e2: off the reference's by at most
+//    kPositionTol * (t_ref |d| + D) / max(cos, 1e-3). Measured in space rather than in (u, v),
+//    which on a long thin triangle magnifies a tiny shift along its short side.
+inline constexpr double kPositionTol = 1e-5;
 
 struct Agreement {
   size_t rays = 0;
@@ -57,7 +59,7 @@ struct Agreement {
   size_t failures = 0;
   size_t clear_same = 0;      // of the clear rays: same answer
   double max_distance_error = 0;  // max |t - t_ref| * cos / (t_ref + D/|d|) over hits
-  double max_barycentric_error = 0;  // max |u - u_ref| + |v - v_ref| (cos-weighted) over hits
+  double max_position_error = 0;  // max |p(u, v) - p(u_ref, v_ref)| cos / (t_ref |d| + D) over hits
   std::vector<std::string> examples;  // the first failures, described
   std::vector<std::string> tolerated_examples;
 
