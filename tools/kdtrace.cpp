@@ -1,6 +1,6 @@
 // kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
 //   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
-//           [--threads N] [--occlusion] [--repeat N]
+//           [--threads N] [--occlusion] [--repeat N] [--stream]
 //   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
 // Prints a human summary and one machine-readable line starting with "kdtrace_result".
 #include <algorithm>
@@ -36,6 +36,7 @@ struct Options {
   std::string device = "auto", devices = "all";
   int threads = 0, repeat = 1;
   bool occlusion = false;
+  bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -92,16 +93,9 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
     GpuTracer gpu(devices[0], tree);
     const double tree_upload_ms = now_ms() - t0;
     r.device = gpu.info().name;
-    try {
-      const GpuKernelStats s = gpu.time_kernel(rays, hits, query, 1, opt.repeat);
-      r.trace_ms = s.median_ms;
-      r.upload_ms = s.upload_ms;
-      std::ostringstream extra;
-      extra << "tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
-            << " kernel_min_ms=" << s.min_ms << " kernel_max_ms=" << s.max_ms << " gpu=" << devices[0];
-      r.extra = extra.str();
-    } catch (const GpuError&) {
-      // The rays do not fit on the card at once: stream them in batches (kernel time summed).
+    // Streaming: rays through pinned staging buffers in batches, two in flight, copies
+    // overlapping kernels; kernel and copy times are the sums over batches (CUDA events).
+    auto streamed = [&] {
       std::vector<double> kernel, upload;
       for (int i = 0; i <= opt.repeat; ++i) {
         GpuTiming t;
@@ -111,6 +105,22 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       r.trace_ms = median(kernel);
       r.upload_ms = median(upload);
       r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]);
+    };
+    if (opt.stream) {
+      streamed();
+      return r;
+    }
+    try {
+      const GpuKernelStats s = gpu.time_kernel(rays, hits, query, 1, opt.repeat);
+      r.trace_ms = s.median_ms;
+      r.upload_ms = s.upload_ms;
+      std::ostringstream extra;
+      extra << "tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
+            << " kernel_min_ms=" << s.min_ms << " kernel_max_ms=" << s.max_ms << " gpu=" << devices[0];
+      r.extra = extra.str();
+    } catch (const GpuError& e) {
+      std::fprintf(stderr, "kdtrace: the rays do not fit on the card at once (%s); streaming them\n", e.what());
+      streamed();
     }
     return r;
   }
@@ -179,6 +189,27 @@ void print_result(const Timed& t, size_t rays, size_t hit_count, Query query, in
   std::printf("\n");
 }
 
+#if defined(KDT_HAVE_CUDA)
+// The camera mode on one GPU: primary rays generated on the device (no ray upload at all).
+Timed trace_camera_on_gpu(const format::TreeView& tree, const Camera& cam, std::span<Hit> hits,
+                          const Options& opt, int device) {
+  GpuTracer gpu(device, tree);
+  const PinholeCamera pinhole = make_pinhole(cam);
+  Timed r;
+  r.device = gpu.info().name;
+  std::vector<double> kernel;
+  for (int i = 0; i <= opt.repeat; ++i) {
+    GpuTiming t;
+    gpu.trace_camera(pinhole, hits, Query::kClosest, &t);
+    if (i > 0) kernel.push_back(t.kernel_ms);
+  }
+  r.trace_ms = median(kernel);
+  r.upload_ms = 0;
+  r.extra = "camera_rays=device gpu=" + std::to_string(device);
+  return r;
+}
+#endif
+
 size_t count_hits(std::span<const Hit> hits) {
   return size_t(std::count_if(hits.begin(), hits.end(), [](const Hit& h) { return h.prim != kNoHit; }));
 }
@@ -222,9 +253,21 @@ int run_png(const format::TreeView& tree, const Options& opt) {
     cam.target = {opt.camera[3], opt.camera[4], opt.camera[5]};
   }
   cam.vfov_degrees = opt.fov;
-  const std::vector<Ray> rays = camera_rays(cam);
+  const std::vector<Ray> rays = camera_rays(cam);  // the shading needs the directions anyway
   std::vector<Hit> hits(rays.size());
-  const Timed t = trace_any(tree, rays, hits, Query::kClosest, opt);
+  Timed t;
+#if defined(KDT_HAVE_CUDA)
+  int gpu_count = 0;
+  if (choose_device(opt, gpu_count) == "cpu") {
+    t = trace_on_cpu(tree, rays, hits, Query::kClosest, opt);
+  } else if (const std::vector<int> devices = parse_device_list(opt.devices, gpu_count); devices.size() == 1) {
+    t = trace_camera_on_gpu(tree, cam, hits, opt, devices[0]);
+  } else {
+    t = trace_on_gpus(tree, rays, hits, Query::kClosest, opt, gpu_count);
+  }
+#else
+  t = trace_any(tree, rays, hits, Query::kClosest, opt);
+#endif
   write_png(opt.png, cam.width, cam.height, shade_hits(tree, rays, hits));
   print_result(t, rays.size(), count_hits(hits), Query::kClosest, opt.repeat);
   std::printf("image written to %s (%ux%u)\n", opt.png.c_str(), cam.width, cam.height);
@@ -245,6 +288,8 @@ int main(int argc, char** argv) {
   app.add_option("--devices", opt.devices, "GPUs to use: all or a list such as 0,1");
   app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
+  app.add_flag("--stream", opt.stream,
+               "GPU: stream the rays in batches with copies overlapping kernels (as for ray sets larger than the card's memory) and time that");
   app.add_option("--repeat", opt.repeat, "timed runs after one warm-up; the median is reported")
       ->check(CLI::PositiveNumber);
   app.add_option("--width", opt.width, "image width")->check(CLI::PositiveNumber);

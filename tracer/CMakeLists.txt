@@ -4,6 +4,9 @@ file(GLOB KDT_TRACER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 add_library(kdt_tracer STATIC ${KDT_TRACER_SOURCES})
 target_link_libraries(kdt_tracer PUBLIC kdt_format Threads::Threads PRIVATE kdt_warnings)
 target_include_directories(kdt_tracer PRIVATE ${STB_INCLUDE_DIR})
+# The core must round the same on the host as in the kernel (built with --fmad=false): no fused
+# multiply-add on the host either, even where -march allows FMA (GCC contracts by default).
+target_compile_options(kdt_tracer PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 if(KDT_HAVE_CUDA)
   file(GLOB KDT_TRACER_CUDA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cuda/*.cu ${CMAKE_CURRENT_SOURCE_DIR}/cuda/*.cpp)
   add_library(kdt_tracer_cuda STATIC ${KDT_TRACER_CUDA_SOURCES})
