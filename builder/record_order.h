@@ -1,7 +1,7 @@
 // The order of the triangle records in the file: the order in which a depth-first walk of the
 // tree (below child first) first meets them. A leaf's triangles, and those of leaves close in
-// space, then sit close in memory, so a ray's triangle tests touch few cache lines (mesh order
-// scatters them: on the 871k-triangle dragon, incoherent CPU rays trace ~20% faster).
+// space, then sit close in memory, so a ray's triangle tests touch fewer cache lines than with
+// records in mesh order (871k-triangle dragon on 2 CPU cores: 4-8% faster; spec/BUILD.md).
 #pragma once
 
 #include <cstdint>

@@ -4,3 +4,7 @@ file(GLOB KDT_TRACER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_executable(test_tracer ${KDT_TRACER_TEST_SOURCES} median_tree.cpp reference.cpp)
 target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_tracer kdt_builder)
 catch_discover_tests(test_tracer)
+if(TARGET kdtrace)
+  target_compile_definitions(test_tracer PRIVATE KDTRACE_PATH="$<TARGET_FILE:kdtrace>")
+  add_dependencies(test_tracer kdtrace)
+endif()
