@@ -91,7 +91,7 @@ TEST_CASE("check_soup and build_tree: bad soups made in code", "[builder][input]
   CHECK_THROWS_WITH(kdt::builder::check_soup(empty), Contains("empty soup") && Contains("no faces"));
 }
 
-TEST_CASE("zero-area triangles are dropped and counted; face ids map records to faces", "[builder][input]") {
+TEST_CASE("zero-area triangles are dropped and counted, and face ids map records to faces", "[builder][input]") {
   kdt::builder::TriangleSoup soup;
   soup.source = "degenerate mix";
   kdt::test::add_triangle(soup, {0, 0, 0}, {1, 0, 0}, {0, 1, 0});          // 0 kept

@@ -3,7 +3,7 @@ add_executable(test_format test_round_trip.cpp test_corruption.cpp test_defects.
                            test_writer.cpp test_tree_stats.cpp)
 # kdt_catch_main directly too: an OBJECT library's objects do not travel through an INTERFACE one.
 target_link_libraries(test_format PRIVATE kdt_test_support kdt_catch_main kdt_format)
-catch_discover_tests(test_format)
+catch_discover_tests(test_format EXTRA_ARGS -w NoTests)  # a test whose name ctest mangles fails instead of running nothing
 
 # Small valid files: the fuzzer's seed corpus, sample input for kdinfo.
 add_executable(make_sample_trees make_sample_trees.cpp)
@@ -15,7 +15,7 @@ if(TARGET kdinfo)
   target_link_libraries(test_kdinfo PRIVATE kdt_test_support kdt_catch_main kdt_format)
   target_compile_definitions(test_kdinfo PRIVATE KDINFO_PATH="$<TARGET_FILE:kdinfo>")
   add_dependencies(test_kdinfo kdinfo)
-  catch_discover_tests(test_kdinfo)
+  catch_discover_tests(test_kdinfo EXTRA_ARGS -w NoTests)  # a test whose name ctest mangles fails instead of running nothing
 endif()
 
 # The reader under libFuzzer (clang only): -DKDT_FUZZ=ON, or scripts/fuzz-reader.
@@ -35,5 +35,5 @@ endif()
 if(TARGET kdt_builder)
   add_executable(test_format_built test_built_round_trip.cpp)
   target_link_libraries(test_format_built PRIVATE kdt_test_support kdt_catch_main kdt_builder)
-  catch_discover_tests(test_format_built)
+  catch_discover_tests(test_format_built EXTRA_ARGS -w NoTests)  # a test whose name ctest mangles fails instead of running nothing
 endif()

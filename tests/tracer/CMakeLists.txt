@@ -3,7 +3,7 @@
 file(GLOB KDT_TRACER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_tracer ${KDT_TRACER_TEST_SOURCES} median_tree.cpp reference.cpp)
 target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_tracer kdt_builder)
-catch_discover_tests(test_tracer)
+catch_discover_tests(test_tracer EXTRA_ARGS -w NoTests)  # a test whose name ctest mangles fails instead of running nothing
 if(TARGET kdtrace)
   target_compile_definitions(test_tracer PRIVATE KDTRACE_PATH="$<TARGET_FILE:kdtrace>")
   add_dependencies(test_tracer kdtrace)

@@ -63,7 +63,7 @@ struct TempDir {
 
 }  // namespace
 
-TEST_CASE("kdtrace: rays in, hits out, against the fp64 reference; --png of the asked size", "[tracer][cli]") {
+TEST_CASE("kdtrace: rays in and hits out against the fp64 reference, and --png of the asked size", "[tracer][cli]") {
   using namespace kdt;
   const TempDir dir;
   const auto soup = builder::load_mesh(test::mesh_path("spot.ply"));
@@ -98,7 +98,8 @@ TEST_CASE("kdtrace: rays in, hits out, against the fp64 reference; --png of the 
   std::ifstream png(dir / "spot.png", std::ios::binary);
   const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(png)), std::istreambuf_iterator<char>());
   REQUIRE(bytes.size() > 33);
-  CHECK(std::equal(bytes.begin(), bytes.begin() + 8, "\x89PNG\r\n\x1a\n"));
+  const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  CHECK(std::equal(bytes.begin(), bytes.begin() + 8, signature));
   CHECK(big_endian_u32(bytes, 16) == 64);  // IHDR width
   CHECK(big_endian_u32(bytes, 20) == 48);  // IHDR height
   const auto camera_rays = tracer::camera_rays(tracer::default_camera(tree.scene, 64, 48));
