@@ -1,6 +1,6 @@
 // kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
 //   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
-//           [--threads N] [--occlusion] [--repeat N] [--stream]
+//           [--threads N] [--cpu-kernel auto|scalar|avx512x16] [--occlusion] [--repeat N] [--stream]
 //   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
 // Prints a human summary and one machine-readable line starting with "kdtrace_result".
 #include <algorithm>
@@ -37,6 +37,7 @@ struct Options {
   int threads = 0, repeat = 1;
   bool occlusion = false;
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
+  std::string cpu_kernel = "auto";
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -75,11 +76,14 @@ double time_repeated(int repeat, const std::function<void()>& trace) {
 Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
                    Query query, const Options& opt) {
   const int threads = opt.threads > 0 ? opt.threads : hardware_threads();
+  const CpuKernel kernel = resolve_cpu_kernel(opt.cpu_kernel == "scalar"      ? CpuKernel::kScalar
+                                              : opt.cpu_kernel == "avx512x16" ? CpuKernel::kAvx512
+                                                                              : CpuKernel::kAuto);
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
   const TreeRef ref = ref_of(tree);
-  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(ref, rays, hits, query, threads); });
-  r.extra = "threads=" + std::to_string(threads);
+  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(ref, rays, hits, query, threads, kernel); });
+  r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel);
   return r;
 }
 
@@ -288,6 +292,9 @@ int main(int argc, char** argv) {
   app.add_option("--devices", opt.devices, "GPUs to use: all or a list such as 0,1");
   app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
+  app.add_option("--cpu-kernel", opt.cpu_kernel,
+                 "CPU: scalar (one ray at a time), avx512x16 (16 rays per thread in AVX-512 lanes; same hits) or auto")
+      ->check(CLI::IsMember({"auto", "scalar", "avx512x16"}));
   app.add_flag("--stream", opt.stream,
                "GPU: stream the rays in batches with copies overlapping kernels (as for ray sets larger than the card's memory) and time that");
   app.add_option("--repeat", opt.repeat, "timed runs after one warm-up; the median is reported")

@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -43,10 +42,14 @@ Run run_kdtrace(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
+// The number after " KEY=" on the kdtrace_result line (no <regex>: GCC 12 warns inside it under
+// the sanitizers).
 uint64_t result_value(const std::string& output, const std::string& key) {
-  std::smatch m;
-  REQUIRE(std::regex_search(output, m, std::regex("kdtrace_result .*\\b" + key + "=([0-9]+)")));
-  return std::stoull(m[1].str());
+  const size_t line = output.find("kdtrace_result ");
+  REQUIRE(line != std::string::npos);
+  const size_t at = output.find(" " + key + "=", line);
+  REQUIRE(at != std::string::npos);
+  return std::stoull(output.substr(at + key.size() + 2));
 }
 
 uint32_t big_endian_u32(const std::vector<unsigned char>& b, size_t at) {

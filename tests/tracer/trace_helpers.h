@@ -1,6 +1,7 @@
 // Small helpers shared by the tracer tests.
 #pragma once
 
+#include <cstring>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -8,6 +9,7 @@
 #include "format/kdt_file.h"
 #include "reference.h"
 #include "tracer/camera.h"
+#include "tracer/cpu/avx512_tracer.h"
 #include "tracer/cpu/cpu_tracer.h"
 
 namespace kdt::test {
@@ -18,10 +20,27 @@ inline constexpr bool kSanitized = true;
 inline constexpr bool kSanitized = false;
 #endif
 
+// Rays differing between two hit lists, bit for bit.
+inline size_t differing_hits(const std::vector<tracer::Hit>& a, const std::vector<tracer::Hit>& b) {
+  size_t n = 0;
+  for (size_t i = 0; i < a.size(); ++i) n += std::memcmp(&a[i], &b[i], sizeof(tracer::Hit)) != 0;
+  return n;
+}
+
+// The core one ray at a time (the logic the GPU kernel runs). Where the CPU has AVX-512, the
+// 16-lane kernel traces the same rays too and must give the same bits, so that every test
+// through here checks both CPU kernels.
 inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::vector<tracer::Ray>& rays,
                                       tracer::Query query = tracer::Query::kClosest) {
   std::vector<tracer::Hit> hits(rays.size());
-  tracer::trace_cpu(tracer::ref_of(format::view_of(tree)), rays, hits, query, 0);
+  const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+  tracer::trace_cpu(ref, rays, hits, query, 0, tracer::CpuKernel::kScalar);
+  if (tracer::avx512_kernel_available()) {
+    std::vector<tracer::Hit> wide(rays.size());
+    tracer::trace_cpu(ref, rays, wide, query, 0, tracer::CpuKernel::kAvx512);
+    INFO("rays where the AVX-512 kernel differs from the scalar core");
+    REQUIRE(differing_hits(hits, wide) == 0);
+  }
   return hits;
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tracer/core/trace.h"
+#include "tracer/cpu/avx512_tracer.h"
 
 namespace kdt::tracer {
 
@@ -41,7 +42,8 @@ void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
 }
 
 template <Query Q>
-void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, int threads) {
+void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, int threads,
+               CpuKernel kernel) {
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
     std::atomic<size_t> next{0};
@@ -50,7 +52,11 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
         const size_t begin = next.fetch_add(kChunkRays, std::memory_order_relaxed);
         if (begin >= rays.size()) return;
         const size_t count = std::min(kChunkRays, rays.size() - begin);
-        trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
+        if (kernel == CpuKernel::kAvx512) {
+          trace_range_avx512(tree, rays.data() + begin, hits.data() + begin, count, Q);
+        } else {
+          trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
+        }
       }
     };
     const size_t chunks = (rays.size() + kChunkRays - 1) / kChunkRays;
@@ -65,15 +71,32 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
 
 }  // namespace
 
+CpuKernel resolve_cpu_kernel(CpuKernel kernel) {
+  const bool wide = avx512_kernel_available();
+  if (kernel == CpuKernel::kAvx512 && !wide)
+    throw std::runtime_error("the avx512x16 CPU kernel needs AVX-512 (F, DQ, BW, VL), which this CPU lacks");
+  if (kernel == CpuKernel::kAuto) return wide ? CpuKernel::kAvx512 : CpuKernel::kScalar;
+  return kernel;
+}
+
+const char* cpu_kernel_name(CpuKernel kernel) {
+  switch (kernel) {
+    case CpuKernel::kScalar: return "scalar";
+    case CpuKernel::kAvx512: return "avx512x16";
+    default: return "auto";
+  }
+}
+
 void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
-               int threads) {
+               int threads, CpuKernel kernel) {
   if (hits.size() != rays.size()) throw std::invalid_argument("trace_cpu: hits and rays differ in size");
+  kernel = resolve_cpu_kernel(kernel);
   if (rays.empty()) return;
   if (threads <= 0) threads = hardware_threads();
   if (query == Query::kAny) {
-    trace_all<Query::kAny>(tree, rays, hits, threads);
+    trace_all<Query::kAny>(tree, rays, hits, threads, kernel);
   } else {
-    trace_all<Query::kClosest>(tree, rays, hits, threads);
+    trace_all<Query::kClosest>(tree, rays, hits, threads, kernel);
   }
 }
 

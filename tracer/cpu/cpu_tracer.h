@@ -1,5 +1,6 @@
 // The CPU back end: the shared core on all cores, std::thread workers taking chunks of rays from
-// an atomic counter (no TBB, so kdtrace runs on machines without our Debian packages).
+// an atomic counter (no TBB, so kdtrace runs on machines without our Debian packages); each
+// worker traces its chunk one ray at a time or 16 at a time in AVX-512 lanes.
 #pragma once
 
 #include <span>
@@ -16,8 +17,17 @@ TreeRef ref_of(const format::TreeView& tree);
 // Hardware threads, at least 1.
 int hardware_threads();
 
+// How each thread traces its rays: the core one ray at a time, or 16 rays per thread in AVX-512
+// lanes (tracer/cpu/avx512_tracer.h; same hits, bit for bit). Auto: the wide kernel where the
+// CPU has it.
+enum class CpuKernel { kAuto, kScalar, kAvx512 };
+
+// The kernel AUTO resolves to on this CPU; throws std::runtime_error for kAvx512 without AVX-512.
+CpuKernel resolve_cpu_kernel(CpuKernel kernel);
+const char* cpu_kernel_name(CpuKernel kernel);  // "scalar", "avx512x16" (or "auto")
+
 // Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores.
 void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
-               int threads);
+               int threads, CpuKernel kernel = CpuKernel::kAuto);
 
 }  // namespace kdt::tracer
