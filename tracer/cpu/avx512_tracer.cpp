@@ -167,13 +167,14 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
   _mm512_store_ps(lanes.t1, _mm512_mask_blend_ps(__mmask16(crossing & both), t1, _mm512_min_ps(t1, split_hi)));
 }
 
-// Two groups of 16 lanes, stepped alternately: each step first issues both groups' node gathers,
-// so that one group's memory latency overlaps the other's (the gathers wait for the slowest of
-// 16 random nodes, which dominates on large meshes).
+// Three groups of 16 lanes, stepped in turn: each round first issues every group's node gathers,
+// so that one group's memory latency overlaps the others' work (a gather waits for the slowest of
+// 16 random nodes, which dominates on large meshes). On the dragon's diffuse rays, 2 cores: one
+// group 1.8, two 2.2, three 2.6, four 2.5 Mrays/s.
 template <class Q, int kStack>
 void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
   static_assert(sizeof(format::Node) == 2 * sizeof(int32_t));
-  constexpr int kGroups = 2;
+  constexpr int kGroups = 3;
   auto owned = std::make_unique<Lanes<Q, kStack>[]>(kGroups);
   size_t next_ray = 0;
   auto refill = [&](Lanes<Q, kStack>& lanes, int k) {  // lane K takes the next ray that enters the box
@@ -222,13 +223,16 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
       }
     }
   };
-  Lanes<Q, kStack>& a = owned[0];
-  Lanes<Q, kStack>& b = owned[1];
-  while (a.live | b.live) {
-    const Fetched fa = fetch(a);
-    const Fetched fb = fetch(b);
-    if (a.live) advance(a, fa);
-    if (b.live) advance(b, fb);
+  for (;;) {
+    bool any = false;
+    Fetched f[kGroups];
+    for (int g = 0; g < kGroups; ++g) {
+      any = any || owned[g].live;
+      f[g] = fetch(owned[g]);
+    }
+    if (!any) break;
+    for (int g = 0; g < kGroups; ++g)
+      if (owned[g].live) advance(owned[g], f[g]);
   }
 }
 

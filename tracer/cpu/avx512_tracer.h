@@ -1,5 +1,5 @@
-// The CPU tracer's wide kernel: rays in AVX-512 lanes, two groups of 16 per thread stepped in
-// turn (one group's node gathers overlap the other's work). The inner-node step of
+// The CPU tracer's wide kernel: rays in AVX-512 lanes, three groups of 16 per thread stepped in
+// turn (one group's node gathers overlap the others' work). The inner-node step of
 // tracer/core/traverse_stack.h runs for all 16 lanes at once (same float operations in the same
 // order, so the same decisions); each lane that reaches a leaf runs the core's own leaf code
 // (Plücker test, query, stack pop) in scalar, and a lane whose ray is done takes the next ray.
