@@ -11,25 +11,14 @@
 #include <sstream>
 #include <string>
 
+#include "run_tool.h"
 #include "test_meshes.h"
 
 namespace {
 
-struct Run {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using Run = kdt::test::ToolRun;
 
-Run run_kdbuild(const std::string& args) {
-  const std::string command = std::string(KDBUILD_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::string output;
-  char buffer[4096];
-  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+Run run_kdbuild(const std::string& args) { return kdt::test::run_tool(KDBUILD_PATH, args); }
 
 }  // namespace
 

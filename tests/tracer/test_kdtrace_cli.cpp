@@ -17,6 +17,7 @@
 #include "builder/build.h"
 #include "format/kdt_file.h"
 #include "reference.h"
+#include "run_tool.h"
 #include "test_meshes.h"
 #include "test_rays.h"
 #include "tracer/camera.h"
@@ -26,21 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using Run = kdt::test::ToolRun;
 
-Run run_kdtrace(const std::string& args) {
-  const std::string command = std::string(KDTRACE_PATH) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::string output;
-  char buffer[4096];
-  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+Run run_kdtrace(const std::string& args) { return kdt::test::run_tool(KDTRACE_PATH, args); }
 
 // The number after " KEY=" on the kdtrace_result line (no <regex>: GCC 12 warns inside it under
 // the sanitizers).
