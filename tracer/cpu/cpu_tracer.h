@@ -1,6 +1,6 @@
 // The CPU back end: the shared core on all cores, std::thread workers taking chunks of rays from
 // an atomic counter (no TBB, so kdtrace runs on machines without our Debian packages); each
-// worker traces its chunk one ray at a time or 16 at a time in AVX-512 lanes.
+// worker traces its chunk one ray at a time or 48 at a time in AVX-512 lanes (3 groups of 16).
 #pragma once
 
 #include <span>
@@ -17,7 +17,7 @@ TreeRef ref_of(const format::TreeView& tree);
 // Hardware threads, at least 1.
 int hardware_threads();
 
-// How each thread traces its rays: the core one ray at a time, or 16 rays per thread in AVX-512
+// How each thread traces its rays: the core one ray at a time, or 48 rays per thread in AVX-512
 // lanes (tracer/cpu/avx512_tracer.h; same hits, bit for bit). Auto: the wide kernel where the
 // CPU has it.
 enum class CpuKernel { kAuto, kScalar, kAvx512 };
