@@ -6,10 +6,14 @@ append result rows, print the markdown tables for bench/RESULTS.md.
     gpu_bench_report.py row MESH TRIANGLES SET BUILD_S GPU_LOG CPU_LOG COMPARE_LOG COMPARE_STATUS
     gpu_bench_report.py scaling MESH SET GPUS SINGLE_LOG MULTI_LOG IDENTICAL
     gpu_bench_report.py table ROWS_TSV SCALING_TSV CARD DRIVER CPU THREADS DATE REPEATS
+    gpu_bench_report.py extra-row NAME LOG IDENTICAL      (a row of the streaming/camera table)
+    gpu_bench_report.py same-hit-count GPU_LOG CPU_LOG    (yes, or no with both counts)
+    gpu_bench_report.py repeat-set SRC DST COPIES         (a rays or hits file, COPIES times over)
 """
 import csv
 import os
 import shlex
+import struct
 import sys
 
 ROW_KEYS = ["mesh", "triangles", "set", "rays", "gpu_mrays", "gpu_kernel_ms", "gpu_upload_ms",
@@ -111,9 +115,39 @@ def cmd_table(rows_path, scaling_path, card, driver, cpu, threads, date, repeats
                   f"{r['identical']} | {card} | {date} |")
 
 
+def cmd_extra_row(name, log, identical):
+    k = fields(log)
+    print(f"| {name} | {k.get('rays', '-')} | {k.get('trace_ms', '-')} | {k.get('mrays_per_s', '-')} "
+          f"| {k.get('upload_ms', '-')} | {identical} |")
+
+
+def cmd_same_hit_count(gpu_log, cpu_log):
+    """Device-generated camera rays agree with the host's to rounding, not bit for bit: the hit
+    counts must agree within 1e-4 of the pixels."""
+    g, c = fields(gpu_log), fields(cpu_log)
+    try:
+        rays, gpu_hits, cpu_hits = int(g["rays"]), int(g["hits"]), int(c["hits"])
+        same = rays == int(c["rays"]) and abs(gpu_hits - cpu_hits) <= 1e-4 * rays
+    except (KeyError, ValueError):
+        print("no (a log has no result)")
+        return
+    print("yes" if same else f"no ({gpu_hits} vs {cpu_hits} hits)")
+
+
+def cmd_repeat_set(src, dst, copies):
+    data = open(src, "rb").read()
+    count = struct.unpack("<Q", data[8:16])[0]
+    with open(dst, "wb") as f:
+        f.write(data[:8] + struct.pack("<Q", count * int(copies)))
+        for _ in range(int(copies)):
+            f.write(data[16:])
+
+
 def main(argv):
     commands = {"kv": (2, lambda log, key: print(fields(log).get(key, ""))),
                 "row": (8, cmd_row), "scaling": (6, cmd_scaling), "table": (8, cmd_table),
+                "extra-row": (3, cmd_extra_row), "same-hit-count": (2, cmd_same_hit_count),
+                "repeat-set": (3, cmd_repeat_set),
                 "header": (1, lambda which: print(tsv_line(ROW_KEYS if which == "rows" else SCALING_KEYS)))}
     if len(argv) < 2 or argv[1] not in commands or len(argv) - 2 != commands[argv[1]][0]:
         print(__doc__, file=sys.stderr)

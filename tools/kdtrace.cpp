@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -37,7 +38,7 @@ struct Options {
   int threads = 0, repeat = 1;
   bool occlusion = false;
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
-  std::string cpu_kernel = "auto";
+  CpuKernel cpu_kernel = CpuKernel::kAuto;
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -76,9 +77,7 @@ double time_repeated(int repeat, const std::function<void()>& trace) {
 Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
                    Query query, const Options& opt) {
   const int threads = opt.threads > 0 ? opt.threads : hardware_threads();
-  const CpuKernel kernel = resolve_cpu_kernel(opt.cpu_kernel == "scalar"      ? CpuKernel::kScalar
-                                              : opt.cpu_kernel == "avx512x16" ? CpuKernel::kAvx512
-                                                                              : CpuKernel::kAuto);
+  const CpuKernel kernel = resolve_cpu_kernel(opt.cpu_kernel);
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
   const TreeRef ref = ref_of(tree);
@@ -88,6 +87,21 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
 }
 
 #if defined(KDT_HAVE_CUDA)
+// Runs TRACE once untimed and REPEAT times timed by the CUDA events it fills; the medians of the
+// kernel and upload times.
+GpuTiming median_gpu_timing(int repeat, const std::function<void(GpuTiming&)>& trace) {
+  std::vector<double> kernel, upload;
+  for (int i = 0; i <= repeat; ++i) {
+    GpuTiming t;
+    trace(t);
+    if (i > 0) kernel.push_back(t.kernel_ms), upload.push_back(t.upload_ms);
+  }
+  GpuTiming m;
+  m.kernel_ms = median(kernel);
+  m.upload_ms = median(upload);
+  return m;
+}
+
 Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
                     Query query, const Options& opt, int gpu_count) {
   const std::vector<int> devices = parse_device_list(opt.devices, gpu_count);
@@ -100,14 +114,9 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
     // Streaming: rays through pinned staging buffers in batches, two in flight, copies
     // overlapping kernels; kernel and copy times are the sums over batches (CUDA events).
     auto streamed = [&] {
-      std::vector<double> kernel, upload;
-      for (int i = 0; i <= opt.repeat; ++i) {
-        GpuTiming t;
-        gpu.trace(rays, hits, query, &t);
-        if (i > 0) kernel.push_back(t.kernel_ms), upload.push_back(t.upload_ms);
-      }
-      r.trace_ms = median(kernel);
-      r.upload_ms = median(upload);
+      const GpuTiming t = median_gpu_timing(opt.repeat, [&](GpuTiming& run) { gpu.trace(rays, hits, query, &run); });
+      r.trace_ms = t.kernel_ms;
+      r.upload_ms = t.upload_ms;
       r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]);
     };
     if (opt.stream) {
@@ -201,14 +210,10 @@ Timed trace_camera_on_gpu(const format::TreeView& tree, const Camera& cam, std::
   const PinholeCamera pinhole = make_pinhole(cam);
   Timed r;
   r.device = gpu.info().name;
-  std::vector<double> kernel;
-  for (int i = 0; i <= opt.repeat; ++i) {
-    GpuTiming t;
-    gpu.trace_camera(pinhole, hits, Query::kClosest, &t);
-    if (i > 0) kernel.push_back(t.kernel_ms);
-  }
-  r.trace_ms = median(kernel);
-  r.upload_ms = 0;
+  r.trace_ms = median_gpu_timing(opt.repeat, [&](GpuTiming& run) {
+                 gpu.trace_camera(pinhole, hits, Query::kClosest, &run);
+               }).kernel_ms;
+  r.upload_ms = 0;  // no rays to upload
   r.extra = "camera_rays=device gpu=" + std::to_string(device);
   return r;
 }
@@ -292,9 +297,12 @@ int main(int argc, char** argv) {
   app.add_option("--devices", opt.devices, "GPUs to use: all or a list such as 0,1");
   app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
-  app.add_option("--cpu-kernel", opt.cpu_kernel,
-                 "CPU: scalar (one ray at a time), avx512x16 (16 rays per thread in AVX-512 lanes; same hits) or auto")
-      ->check(CLI::IsMember({"auto", "scalar", "avx512x16"}));
+  std::map<std::string, CpuKernel> cpu_kernels;
+  for (const CpuKernel k : {CpuKernel::kAuto, CpuKernel::kScalar, CpuKernel::kAvx512}) cpu_kernels[cpu_kernel_name(k)] = k;
+  std::string cpu_kernel = "auto";
+  app.add_option("--cpu-kernel", cpu_kernel,
+                 "CPU: scalar (one ray at a time), avx512x16 (rays in AVX-512 lanes; same hits) or auto")
+      ->check(CLI::IsMember(cpu_kernels));
   app.add_flag("--stream", opt.stream,
                "GPU: stream the rays in batches with copies overlapping kernels (as for ray sets larger than the card's memory) and time that");
   app.add_option("--repeat", opt.repeat, "timed runs after one warm-up; the median is reported")
@@ -311,6 +319,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;  // --help: 0; bad arguments: 1, after CLI11's message
   }
+  opt.cpu_kernel = cpu_kernels.at(cpu_kernel);
   if (opt.rays.empty() && opt.png.empty()) {
     std::fprintf(stderr, "kdtrace: error: give --rays IN --hits OUT, or --png OUT\n");
     return 1;

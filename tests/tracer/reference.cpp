@@ -78,6 +78,12 @@ std::string Agreement::summary() const {
   return s.str();
 }
 
+double ReferenceTracer::barycentric_shift(uint32_t prim, double du, double dv) const {
+  const Tri& tri = tris_[prim];
+  const V shift = {du * tri.e1[0] + dv * tri.e2[0], du * tri.e1[1] + dv * tri.e2[1], du * tri.e1[2] + dv * tri.e2[2]};
+  return std::sqrt(dot(shift, shift));
+}
+
 Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagonal,
                                std::span<const tracer::Ray> rays, std::span<const tracer::Hit> hits,
                                bool occlusion) {
@@ -122,13 +128,8 @@ Agreement compare_to_reference(const builder::TriangleSoup& soup, double diagona
         a.max_distance_error =
             std::max(a.max_distance_error, err * std::min(mine->cosine, 1.0) / (std::fabs(mine->t) + diagonal / scale));
         ok = err <= tol(*mine);
-        const auto& face = soup.triangles[h.prim];
-        const V p0 = vec(soup.vertices[face[0]]), e1 = sub(vec(soup.vertices[face[1]]), p0),
-                e2 = sub(vec(soup.vertices[face[2]]), p0);
-        const double du = double(h.u) - mine->u, dv = double(h.v) - mine->v;
-        const V shift = {du * e1[0] + dv * e2[0], du * e1[1] + dv * e2[1], du * e1[2] + dv * e2[2]};
         const double reach = std::fabs(mine->t) * scale + diagonal;
-        const double pos_err = std::sqrt(dot(shift, shift));
+        const double pos_err = reference.barycentric_shift(h.prim, double(h.u) - mine->u, double(h.v) - mine->v);
         a.max_position_error = std::max(a.max_position_error, pos_err * std::min(mine->cosine, 1.0) / reach);
         ok = ok && pos_err <= kPositionTol * reach / std::max(mine->cosine, 1e-3);
         if (!occlusion) {

@@ -27,6 +27,8 @@ class ReferenceTracer {
  public:
   explicit ReferenceTracer(const builder::TriangleSoup& soup);
   std::vector<RefHit> hits(const tracer::Ray& ray) const;
+  // How far the point of triangle PRIM moves when its barycentrics (u, v) change by (DU, DV).
+  double barycentric_shift(uint32_t prim, double du, double dv) const;
 
  private:
   using V = std::array<double, 3>;

@@ -26,6 +26,30 @@ struct StackEntry {
   float t0, t1;
 };
 
+// Split distances (split - o) / d carry rounding errors of a few ulps of (|split| + |o|) / |d|.
+// Each child's interval is widened by that much on AXIS, so that a cell the ray only clips at a
+// corner is never skipped (its triangles' hits would be lost); a hit found in the overlap is still
+// tested against the ray's own [tmin, tmax].
+KDT_HD float split_slack(const TreeRef& tree, const PreparedRay& ray, int axis) {
+  const float extent = max_f(abs_f(tree.bounds_min[axis]), abs_f(tree.bounds_max[axis]));
+  return (abs_f(ray.o[axis]) + extent) * abs_f(ray.inv_d[axis]) * kSplitSlack;
+}
+
+// Tests the triangles of LEAF with ISECT, feeding QUERY. True when the query ends the traversal.
+template <class Intersector, class QueryState>
+KDT_HD bool test_leaf(const TreeRef& tree, format::Node leaf, const Intersector& isect, QueryState& query) {
+  const uint32_t first = leaf.first_ref, count = leaf.ref_count();
+  for (uint32_t i = 0; i < count; ++i) {
+    const uint32_t record = load_ref(&tree.leaf_refs[first + i]);
+    Candidate c;
+    if (isect.intersect(load_triangle(&tree.triangles[record]), query.tmin, query.tmax, c)) {
+      c.record = record;
+      if (query.accept(c)) return true;
+    }
+  }
+  return false;
+}
+
 // Traverses TREE with RAY (prepared), testing leaves with ISECT and feeding QUERY.
 // kStack must be at least the tree's max_depth (each level pushes at most one entry); a deeper
 // tree (impossible for a validated file) loses the overflowing far children, never memory.
@@ -36,15 +60,8 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
   Interval root;
   if (!clip_to_box(ray, query.tmin, query.tmax, tree.bounds_min, tree.bounds_max, root)) return;
 
-  // Split distances (split - o) / d carry rounding errors of a few ulps of (|split| + |o|) / |d|.
-  // Each child's interval is widened by that much, so that a cell the ray only clips at a corner is
-  // never skipped (its triangles' hits would be lost); a hit found in the overlap is still tested
-  // against the ray's own [tmin, tmax].
   float slack[3];
-  for (int a = 0; a < 3; ++a) {
-    const float extent = max_f(abs_f(tree.bounds_min[a]), abs_f(tree.bounds_max[a]));
-    slack[a] = (abs_f(ray.o[a]) + extent) * abs_f(ray.inv_d[a]) * kSplitSlack;
-  }
+  for (int a = 0; a < 3; ++a) slack[a] = split_slack(tree, ray, a);
 
   StackEntry stack[kStack];
   int sp = 0;
@@ -86,17 +103,7 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
       node = load_node(&tree.nodes[node_index]);
     }
 
-    // Leaf: test its triangles.
-    const uint32_t first = node.first_ref, count = node.ref_count();
-    for (uint32_t i = 0; i < count; ++i) {
-      const uint32_t record = load_ref(&tree.leaf_refs[first + i]);
-      Candidate c;
-      if (isect.intersect(load_triangle(&tree.triangles[record]), query.tmin, query.tmax, c)) {
-        c.record = record;
-        if (query.accept(c)) return;
-      }
-    }
-    if (query.done_after_leaf(t1)) return;
+    if (test_leaf(tree, node, isect, query) || query.done_after_leaf(t1)) return;
 
     // Next cell from the stack; skip entries that start beyond the best hit so far.
     for (;;) {

@@ -76,8 +76,7 @@ bool start_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, const Ray& 
   if (!clip_to_box(p, r.tmin, r.tmax, tree.bounds_min, tree.bounds_max, root)) return false;
   const auto bit = __mmask16(1u << k);
   for (int a = 0; a < 3; ++a) {
-    const float extent = max_f(abs_f(tree.bounds_min[a]), abs_f(tree.bounds_max[a]));
-    lanes.slack[a][k] = (abs_f(p.o[a]) + extent) * abs_f(p.inv_d[a]) * kSplitSlack;
+    lanes.slack[a][k] = split_slack(tree, p, a);
     lanes.o[a][k] = p.o[a];
     lanes.inv_d[a][k] = p.inv_d[a];
     lanes.parallel[a] = p.parallel[a] ? __mmask16(lanes.parallel[a] | bit) : __mmask16(lanes.parallel[a] & ~bit);
@@ -89,20 +88,11 @@ bool start_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, const Ray& 
   return true;
 }
 
-// Lane K is at a leaf (FIRST, COUNT): traverse_stack's leaf code. False when the ray is done.
+// Lane K is at LEAF: traverse_stack's leaf code, then its pop. False when the ray is done.
 template <class Q, int kStack>
-bool leaf_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, uint32_t first, uint32_t count) {
+bool leaf_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, format::Node leaf) {
   Q& query = lanes.query_of(k);
-  const PluckerIntersector& isect = lanes.isect_of(k);
-  for (uint32_t i = 0; i < count; ++i) {
-    const uint32_t record = load_ref(&tree.leaf_refs[first + i]);
-    Candidate c;
-    if (isect.intersect(load_triangle(&tree.triangles[record]), query.tmin, query.tmax, c)) {
-      c.record = record;
-      if (query.accept(c)) return false;
-    }
-  }
-  if (query.done_after_leaf(lanes.t1[k])) return false;
+  if (test_leaf(tree, leaf, lanes.isect_of(k), query) || query.done_after_leaf(lanes.t1[k])) return false;
   while (lanes.sp[k] > 0) {
     const int s = --lanes.sp[k];
     if (lanes.stack_t0[s][k] <= query.tmax) {
@@ -211,12 +201,15 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
     const auto inner = __mmask16(live & ~leaf);
     if (inner) inner_step(lanes, inner, f.node, f.lo, f.hi, axis);
     if (leaf) {
-      alignas(64) int32_t first[kLanes], bits[kLanes];
-      _mm512_store_si512(first, f.lo);
-      _mm512_store_si512(bits, f.hi);
+      alignas(64) uint32_t words_lo[kLanes], words_hi[kLanes];  // first_ref, bits
+      _mm512_store_si512(words_lo, f.lo);
+      _mm512_store_si512(words_hi, f.hi);
       for (unsigned m = leaf; m != 0; m &= m - 1) {
         const int k = __builtin_ctz(m);
-        if (!leaf_lane(tree, lanes, k, uint32_t(first[k]), uint32_t(bits[k]) >> 2)) {
+        format::Node node;
+        node.first_ref = words_lo[k];
+        node.bits = words_hi[k];
+        if (!leaf_lane(tree, lanes, k, node)) {
           hits[lanes.ray_index[k]] = lanes.query_of(k).result(tree);
           refill(lanes, k);
         }

@@ -72,7 +72,7 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
 }  // namespace
 
 CpuKernel resolve_cpu_kernel(CpuKernel kernel) {
-  const bool wide = avx512_kernel_available();
+  static const bool wide = avx512_kernel_available();  // the CPU does not change
   if (kernel == CpuKernel::kAvx512 && !wide)
     throw std::runtime_error("the avx512x16 CPU kernel needs AVX-512 (F, DQ, BW, VL), which this CPU lacks");
   if (kernel == CpuKernel::kAuto) return wide ? CpuKernel::kAvx512 : CpuKernel::kScalar;
