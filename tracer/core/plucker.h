@@ -33,15 +33,14 @@ class PluckerIntersector {
     // s_i / sum are the barycentric coordinates. Accepting those >= -kEdgeSlack closes the
     // pinholes that float rounding of the records opens at vertices (shared edges alone are closed
     // exactly by the opposite products); it widens each triangle by a few ulps of its size.
+    // One branch on the combined test: the side and sign tests themselves are unpredictable (most
+    // tests reject), and evaluated without branches they cost less than their mispredictions.
+    // sum == 0 (ray in the triangle's plane, degenerate triangle) and NaN fail both sign tests.
     const float sum = s0 + s1 + s2;
     const float slack = kEdgeSlack * abs_f(sum);
-    if (sum > 0.0f) {
-      if (s0 < -slack || s1 < -slack || s2 < -slack) return false;
-    } else if (sum < 0.0f) {
-      if (s0 > slack || s1 > slack || s2 > slack) return false;
-    } else {
-      return false;  // ray in the triangle's plane, degenerate triangle, or NaN
-    }
+    const bool front = (sum > 0.0f) & (s0 >= -slack) & (s1 >= -slack) & (s2 >= -slack);
+    const bool back = (sum < 0.0f) & (s0 <= slack) & (s1 <= slack) & (s2 <= slack);
+    if (!(front | back)) return false;
     const Vec3 n = make_vec3(tri.normal);
     const float den = dot(n, d_);
     if (den == 0.0f) return false;

@@ -181,17 +181,23 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
   for (int g = 0; g < kGroups; ++g)
     for (int k = 0; k < kLanes; ++k) refill(owned[g], k);
 
-  const auto* words = reinterpret_cast<const int32_t*>(tree.nodes);  // a node: split/first_ref, bits
-  const __m512i one = _mm512_set1_epi32(1), leaf_flag = _mm512_set1_epi32(int32_t(format::kLeafFlag));
+  const auto* nodes64 = reinterpret_cast<const long long*>(tree.nodes);  // a node: split/first_ref, bits
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
+  const __m512i leaf_flag = _mm512_set1_epi32(int32_t(format::kLeafFlag));
   struct Fetched {
     __m512i node, lo, hi;
   };
   auto fetch = [&](const Lanes<Q, kStack>& lanes) {
     Fetched f;
     f.node = _mm512_load_si512(lanes.node);
-    const __m512i word = _mm512_slli_epi32(f.node, 1);
-    f.lo = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), lanes.live, word, words, 4);
-    f.hi = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), lanes.live, _mm512_add_epi32(word, one), words, 4);
+    // Whole 8-byte nodes, 8 lanes per gather: half the elements of two 16-lane dword gathers.
+    const __m512i a = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(lanes.live),
+                                                  _mm512_castsi512_si256(f.node), nodes64, 8);
+    const __m512i b = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(lanes.live >> 8),
+                                                  _mm512_extracti64x4_epi64(f.node, 1), nodes64, 8);
+    f.lo = _mm512_permutex2var_epi32(a, even, b);
+    f.hi = _mm512_permutex2var_epi32(a, odd, b);
     return f;
   };
   auto advance = [&](Lanes<Q, kStack>& lanes, const Fetched& f) {
