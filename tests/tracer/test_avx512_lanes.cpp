@@ -49,6 +49,11 @@ TEST_CASE("AVX-512 lanes give the scalar core's hits bit for bit", "[tracer][avx
             INFO(name << ", stack for depth " << depth << ", " << rays.size() << " rays, query " << int(q));
             CHECK(differing_hits(scalar, run(ref, rays, q, tracer::CpuKernel::kAvx512, 1)) == 0);
             CHECK(differing_hits(scalar, run(ref, rays, q, tracer::CpuKernel::kAvx512, 2)) == 0);
+            for (const auto wait : {tracer::LeafWait::kOff, tracer::LeafWait::kOn}) {  // both leaf paths
+              std::vector<tracer::Hit> hits(rays.size());
+              tracer::trace_range_avx512(ref, rays.data(), hits.data(), rays.size(), q, wait);
+              CHECK(differing_hits(scalar, hits) == 0);
+            }
           }
         }
       }

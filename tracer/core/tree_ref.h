@@ -17,6 +17,8 @@ struct TreeRef {
   float bounds_max[3] = {0, 0, 0};
   float frame_origin[3] = {0, 0, 0};
   uint32_t max_depth = 0;
+  // Section sizes (elements), for back ends that adapt to the tree's footprint; the core ignores them.
+  uint32_t node_count = 0, ref_count = 0, triangle_count = 0;
 
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids ? face_ids[record] : record; }
 };

@@ -17,7 +17,7 @@ namespace kdt::tracer {
 #if !defined(KDT_AVX512_KERNEL)
 
 bool avx512_kernel_available() { return false; }
-void trace_range_avx512(const TreeRef&, const Ray*, Hit*, size_t, Query) {
+void trace_range_avx512(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait) {
   throw std::logic_error("trace_range_avx512: not compiled in (needs GCC on x86-64)");
 }
 
@@ -58,6 +58,10 @@ struct Lanes {
   alignas(16) unsigned char isect[kLanes][sizeof(PluckerIntersector)];
   alignas(16) unsigned char query[kLanes][sizeof(Q)];
   size_t ray_index[kLanes];
+  // With kWaitForLeaves, a lane at a non-empty leaf waits two rounds while the leaf's references,
+  // then its triangles, are prefetched (see trace_lanes).
+  __mmask16 wait_refs = 0, wait_triangles = 0;
+  uint32_t leaf_first[kLanes], leaf_bits[kLanes];  // the leaf a waiting lane is at
 
   PluckerIntersector& isect_of(int k) { return *std::launder(reinterpret_cast<PluckerIntersector*>(isect[k])); }
   Q& query_of(int k) { return *std::launder(reinterpret_cast<Q*>(query[k])); }
@@ -89,8 +93,9 @@ bool start_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, const Ray& 
 }
 
 // Lane K is at LEAF: traverse_stack's leaf code, then its pop. False when the ray is done.
+// Inlined: out of line, its call costs 3-6% on small meshes.
 template <class Q, int kStack>
-bool leaf_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, format::Node leaf) {
+[[gnu::always_inline]] inline bool leaf_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, format::Node leaf) {
   Q& query = lanes.query_of(k);
   if (test_leaf(tree, leaf, lanes.isect_of(k), query) || query.done_after_leaf(lanes.t1[k])) return false;
   while (lanes.sp[k] > 0) {
@@ -161,7 +166,13 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
 // so that one group's memory latency overlaps the others' work (a gather waits for the slowest of
 // 16 random nodes, which dominates on large meshes). On the dragon's diffuse rays, 2 cores: one
 // group 1.8, two 2.2, three 2.6, four 2.5 Mrays/s.
-template <class Q, int kStack>
+//
+// kWaitForLeaves: a lane that reaches a non-empty leaf first prefetches the leaf's references,
+// one round later prefetches the triangles they name, and is tested one round after that, while
+// the other lanes step on. Worth it only when the leaves' data is far beyond the last-level cache
+// (the lane idles two rounds per leaf): on 2 Zen 5 cores, +8-18% on the dragon (90 MB of
+// triangles and references), 4-18% slower on armadillo (35 MB) and smaller meshes.
+template <class Q, int kStack, bool kWaitForLeaves>
 void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
   static_assert(sizeof(format::Node) == 2 * sizeof(int32_t));
   constexpr int kGroups = 3;
@@ -192,20 +203,52 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
     Fetched f;
     f.node = _mm512_load_si512(lanes.node);
     // Whole 8-byte nodes, 8 lanes per gather: half the elements of two 16-lane dword gathers.
-    const __m512i a = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(lanes.live),
+    const auto active = kWaitForLeaves ? __mmask16(lanes.live & ~(lanes.wait_refs | lanes.wait_triangles)) : lanes.live;
+    const __m512i a = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(active),
                                                   _mm512_castsi512_si256(f.node), nodes64, 8);
-    const __m512i b = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(lanes.live >> 8),
+    const __m512i b = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(active >> 8),
                                                   _mm512_extracti64x4_epi64(f.node, 1), nodes64, 8);
     f.lo = _mm512_permutex2var_epi32(a, even, b);
     f.hi = _mm512_permutex2var_epi32(a, odd, b);
     return f;
   };
+  auto finish_leaf = [&](Lanes<Q, kStack>& lanes, int k, format::Node node) {  // a done ray makes room
+    if (!leaf_lane(tree, lanes, k, node)) {
+      hits[lanes.ray_index[k]] = lanes.query_of(k).result(tree);
+      refill(lanes, k);
+    }
+  };
   auto advance = [&](Lanes<Q, kStack>& lanes, const Fetched& f) {
-    const __mmask16 live = lanes.live;
+    const auto active = kWaitForLeaves ? __mmask16(lanes.live & ~(lanes.wait_refs | lanes.wait_triangles)) : lanes.live;
     const __m512i axis = _mm512_and_si512(f.hi, _mm512_set1_epi32(3));
-    const __mmask16 leaf = _mm512_mask_cmpeq_epi32_mask(live, axis, leaf_flag);
-    const auto inner = __mmask16(live & ~leaf);
+    const __mmask16 leaf = _mm512_mask_cmpeq_epi32_mask(active, axis, leaf_flag);
+    const auto inner = __mmask16(active & ~leaf);
     if (inner) inner_step(lanes, inner, f.node, f.lo, f.hi, axis);
+    if constexpr (kWaitForLeaves) {
+      // Second wait over: the leaf's triangles should be in cache now.
+      const __mmask16 ready = lanes.wait_triangles;
+      for (unsigned m = ready; m != 0; m &= m - 1) {
+        const int k = __builtin_ctz(m);
+        format::Node node;
+        node.first_ref = lanes.leaf_first[k];
+        node.bits = lanes.leaf_bits[k];
+        finish_leaf(lanes, k, node);
+      }
+      // First wait over: the references are in cache; prefetch the triangles they name.
+      for (unsigned m = lanes.wait_refs; m != 0; m &= m - 1) {
+        const int k = __builtin_ctz(m);
+        format::Node node;
+        node.bits = lanes.leaf_bits[k];
+        const uint32_t* refs = tree.leaf_refs + lanes.leaf_first[k];
+        for (uint32_t i = 0, n = node.ref_count(); i < n; ++i) {
+          const auto* t = reinterpret_cast<const char*>(tree.triangles + refs[i]);
+          _mm_prefetch(t, _MM_HINT_T0);
+          _mm_prefetch(t + sizeof(format::TriangleRecord) - 1, _MM_HINT_T0);  // a record spans two lines
+        }
+      }
+      lanes.wait_triangles = lanes.wait_refs;
+      lanes.wait_refs = 0;
+    }
     if (leaf) {
       alignas(64) uint32_t words_lo[kLanes], words_hi[kLanes];  // first_ref, bits
       _mm512_store_si512(words_lo, f.lo);
@@ -215,9 +258,13 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
         format::Node node;
         node.first_ref = words_lo[k];
         node.bits = words_hi[k];
-        if (!leaf_lane(tree, lanes, k, node)) {
-          hits[lanes.ray_index[k]] = lanes.query_of(k).result(tree);
-          refill(lanes, k);
+        if (!kWaitForLeaves || node.ref_count() == 0) {
+          finish_leaf(lanes, k, node);
+        } else {
+          _mm_prefetch(reinterpret_cast<const char*>(tree.leaf_refs + node.first_ref), _MM_HINT_T0);
+          lanes.leaf_first[k] = node.first_ref;
+          lanes.leaf_bits[k] = node.bits;
+          lanes.wait_refs = __mmask16(lanes.wait_refs | (1u << k));
         }
       }
     }
@@ -237,13 +284,23 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
 
 }  // namespace
 
-void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query) {
+// Leaf data (triangles and references) from which lanes wait for their leaves' memory. Measured
+// on a 2-core Zen 5 VM (32 MB of L3 per CCD): the dragon's 90 MB gains, armadillo's 35 MB loses.
+constexpr size_t kWaitForLeavesBytes = size_t(64) << 20;
+
+void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
+                        LeafWait leaf_wait) {
+  const size_t leaf_bytes =
+      size_t(tree.triangle_count) * sizeof(format::TriangleRecord) + size_t(tree.ref_count) * sizeof(uint32_t);
+  const bool wait = leaf_wait == LeafWait::kOn || (leaf_wait == LeafWait::kBySize && leaf_bytes >= kWaitForLeavesBytes);
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
     if (query == Query::kAny) {
-      trace_lanes<AnyHitQuery, kStack>(tree, rays, hits, count);
+      wait ? trace_lanes<AnyHitQuery, kStack, true>(tree, rays, hits, count)
+           : trace_lanes<AnyHitQuery, kStack, false>(tree, rays, hits, count);
     } else {
-      trace_lanes<ClosestHitQuery, kStack>(tree, rays, hits, count);
+      wait ? trace_lanes<ClosestHitQuery, kStack, true>(tree, rays, hits, count)
+           : trace_lanes<ClosestHitQuery, kStack, false>(tree, rays, hits, count);
     }
   });
 }

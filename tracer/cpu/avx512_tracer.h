@@ -21,7 +21,13 @@ namespace kdt::tracer {
 // True when this CPU runs the wide kernel (AVX-512 F, DQ, BW, VL) and it was compiled in.
 bool avx512_kernel_available();
 
+// Whether a lane at a non-empty leaf waits two rounds for the leaf's memory (prefetched) while the
+// other lanes step on: pays off only for trees far larger than the last-level cache, so by default
+// it is chosen from the tree's leaf data size (avx512_tracer.cpp). The hits are the same either way.
+enum class LeafWait { kBySize, kOff, kOn };
+
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx512_kernel_available().
-void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query);
+void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
+                        LeafWait leaf_wait = LeafWait::kBySize);
 
 }  // namespace kdt::tracer
