@@ -151,11 +151,19 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
   if (push) {
     const __m512i push_node = _mm512_mask_blend_epi32(parallel, far_child, above);
     const __m512 push_t0 = _mm512_mask_blend_ps(parallel, _mm512_max_ps(t0, split_lo), t0);
-    const __m512i slot = _mm512_add_epi32(_mm512_slli_epi32(sp, 4),
-                                          _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-    _mm512_mask_i32scatter_epi32(&lanes.stack_node[0][0], push, slot, push_node, 4);
-    _mm512_mask_i32scatter_ps(&lanes.stack_t0[0][0], push, slot, push_t0, 4);
-    _mm512_mask_i32scatter_ps(&lanes.stack_t1[0][0], push, slot, t1, 4);
+    // Scalar stores for the pushing lanes: three 16-lane scatters cost more on Zen.
+    alignas(64) int32_t node_v[kLanes], sp_v[kLanes];
+    alignas(64) float t0_v[kLanes], t1_v[kLanes];
+    _mm512_store_si512(node_v, push_node);
+    _mm512_store_si512(sp_v, sp);
+    _mm512_store_ps(t0_v, push_t0);
+    _mm512_store_ps(t1_v, t1);
+    for (unsigned m = push; m != 0; m &= m - 1) {
+      const int k = __builtin_ctz(m), s = sp_v[k];
+      lanes.stack_node[s][k] = node_v[k];
+      lanes.stack_t0[s][k] = t0_v[k];
+      lanes.stack_t1[s][k] = t1_v[k];
+    }
     _mm512_store_si512(lanes.sp, _mm512_mask_add_epi32(sp, push, sp, one));
   }
   _mm512_store_si512(lanes.node, _mm512_mask_blend_epi32(inner, node, next));
