@@ -178,8 +178,8 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
 // kWaitForLeaves: a lane that reaches a non-empty leaf first prefetches the leaf's references,
 // one round later prefetches the triangles they name, and is tested one round after that, while
 // the other lanes step on. Worth it only when the leaves' data is far beyond the last-level cache
-// (the lane idles two rounds per leaf): on 2 Zen 5 cores, +8-18% on the dragon (90 MB of
-// triangles and references), 4-18% slower on armadillo (35 MB) and smaller meshes.
+// (the lane idles two rounds per leaf): on 2 Zen 5 cores, +7-15% on the dragon's diffuse and ao
+// rays (90 MB of triangles and references), 4-8% slower on armadillo (35 MB) and smaller meshes.
 template <class Q, int kStack, bool kWaitForLeaves>
 void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
   static_assert(sizeof(format::Node) == 2 * sizeof(int32_t));

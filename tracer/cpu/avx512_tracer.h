@@ -6,7 +6,7 @@
 // The hits are bit-identical to trace_ray's (tests/tracer/test_avx512_lanes.cpp checks that).
 //
 // Why: one ray at a time, every node visit waits on an unpredictable branch or, branch-free, on
-// a ~25-cycle dependent chain; 16 independent rays per step hide that. Measured on 2 Zen 4 cores:
+// a ~25-cycle dependent chain; 16 independent rays per step hide that. Measured on 2 Zen 5 cores:
 // 1.5-1.9x the scalar kernel on incoherent rays of the larger meshes, 0.7-1.1x on primary rays of
 // the small ones (bench/RESULTS.md).
 #pragma once
