@@ -18,7 +18,7 @@ struct TreeRef {
   float frame_origin[3] = {0, 0, 0};
   uint32_t max_depth = 0;
   // Section sizes (elements), for back ends that adapt to the tree's footprint; the core ignores them.
-  uint32_t node_count = 0, ref_count = 0, triangle_count = 0;
+  uint32_t ref_count = 0, triangle_count = 0;
 
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids ? face_ids[record] : record; }
 };

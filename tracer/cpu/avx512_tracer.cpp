@@ -61,7 +61,10 @@ struct Lanes {
   // With kWaitForLeaves, a lane at a non-empty leaf waits two rounds while the leaf's references,
   // then its triangles, are prefetched (see trace_lanes).
   __mmask16 wait_refs = 0, wait_triangles = 0;
-  uint32_t leaf_first[kLanes], leaf_bits[kLanes];  // the leaf a waiting lane is at
+  format::Node waiting_leaf[kLanes];  // the leaf a waiting lane is at
+
+  // The lanes that take a node step or reach a leaf this round: live and not waiting.
+  __mmask16 stepping() const { return __mmask16(live & ~(wait_refs | wait_triangles)); }
 
   PluckerIntersector& isect_of(int k) { return *std::launder(reinterpret_cast<PluckerIntersector*>(isect[k])); }
   Q& query_of(int k) { return *std::launder(reinterpret_cast<Q*>(query[k])); }
@@ -211,7 +214,7 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
     Fetched f;
     f.node = _mm512_load_si512(lanes.node);
     // Whole 8-byte nodes, 8 lanes per gather: half the elements of two 16-lane dword gathers.
-    const auto active = kWaitForLeaves ? __mmask16(lanes.live & ~(lanes.wait_refs | lanes.wait_triangles)) : lanes.live;
+    const __mmask16 active = kWaitForLeaves ? lanes.stepping() : lanes.live;  // no lane waits otherwise
     const __m512i a = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(active),
                                                   _mm512_castsi512_si256(f.node), nodes64, 8);
     const __m512i b = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), __mmask8(active >> 8),
@@ -227,28 +230,22 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
     }
   };
   auto advance = [&](Lanes<Q, kStack>& lanes, const Fetched& f) {
-    const auto active = kWaitForLeaves ? __mmask16(lanes.live & ~(lanes.wait_refs | lanes.wait_triangles)) : lanes.live;
+    const __mmask16 active = kWaitForLeaves ? lanes.stepping() : lanes.live;  // no lane waits otherwise
     const __m512i axis = _mm512_and_si512(f.hi, _mm512_set1_epi32(3));
     const __mmask16 leaf = _mm512_mask_cmpeq_epi32_mask(active, axis, leaf_flag);
     const auto inner = __mmask16(active & ~leaf);
     if (inner) inner_step(lanes, inner, f.node, f.lo, f.hi, axis);
     if constexpr (kWaitForLeaves) {
       // Second wait over: the leaf's triangles should be in cache now.
-      const __mmask16 ready = lanes.wait_triangles;
-      for (unsigned m = ready; m != 0; m &= m - 1) {
+      for (unsigned m = lanes.wait_triangles; m != 0; m &= m - 1) {
         const int k = __builtin_ctz(m);
-        format::Node node;
-        node.first_ref = lanes.leaf_first[k];
-        node.bits = lanes.leaf_bits[k];
-        finish_leaf(lanes, k, node);
+        finish_leaf(lanes, k, lanes.waiting_leaf[k]);
       }
       // First wait over: the references are in cache; prefetch the triangles they name.
       for (unsigned m = lanes.wait_refs; m != 0; m &= m - 1) {
-        const int k = __builtin_ctz(m);
-        format::Node node;
-        node.bits = lanes.leaf_bits[k];
-        const uint32_t* refs = tree.leaf_refs + lanes.leaf_first[k];
-        for (uint32_t i = 0, n = node.ref_count(); i < n; ++i) {
+        const format::Node leaf_node = lanes.waiting_leaf[__builtin_ctz(m)];
+        const uint32_t* refs = tree.leaf_refs + leaf_node.first_ref;
+        for (uint32_t i = 0, n = leaf_node.ref_count(); i < n; ++i) {
           const auto* t = reinterpret_cast<const char*>(tree.triangles + refs[i]);
           _mm_prefetch(t, _MM_HINT_T0);
           _mm_prefetch(t + sizeof(format::TriangleRecord) - 1, _MM_HINT_T0);  // a record spans two lines
@@ -270,8 +267,7 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
           finish_leaf(lanes, k, node);
         } else {
           _mm_prefetch(reinterpret_cast<const char*>(tree.leaf_refs + node.first_ref), _MM_HINT_T0);
-          lanes.leaf_first[k] = node.first_ref;
-          lanes.leaf_bits[k] = node.bits;
+          lanes.waiting_leaf[k] = node;
           lanes.wait_refs = __mmask16(lanes.wait_refs | (1u << k));
         }
       }

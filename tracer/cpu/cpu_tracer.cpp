@@ -23,7 +23,6 @@ TreeRef ref_of(const format::TreeView& tree) {
     r.frame_origin[k] = tree.scene->frame_origin[k];
   }
   r.max_depth = tree.scene->max_depth;
-  r.node_count = uint32_t(tree.nodes.size());
   r.ref_count = uint32_t(tree.leaf_refs.size());
   r.triangle_count = uint32_t(tree.triangles.size());
   return r;

@@ -189,7 +189,6 @@ GpuTracer::GpuTracer(int device, const format::TreeView& tree, GpuTracerOptions 
     r.frame_origin[a] = scene.frame_origin[a];
   }
   r.max_depth = scene.max_depth;
-  r.node_count = uint32_t(tree.nodes.size());
   r.ref_count = uint32_t(tree.leaf_refs.size());
   r.triangle_count = uint32_t(tree.triangles.size());
 }
