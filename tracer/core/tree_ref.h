@@ -23,4 +23,26 @@ struct TreeRef {
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids ? face_ids[record] : record; }
 };
 
+// The TreeRef of VIEW (a format::TreeView; a template, so that device code need not see the
+// reader) whose sections lie at NODES, REFS, TRIANGLES and FACE_IDS: the mapping itself on the CPU,
+// device copies on the GPU. FACE_IDS is ignored when the file has none.
+template <class View>
+TreeRef make_tree_ref(const View& view, const format::Node* nodes, const uint32_t* refs,
+                      const format::TriangleRecord* triangles, const uint32_t* face_ids) {
+  TreeRef r;
+  r.nodes = nodes;
+  r.leaf_refs = refs;
+  r.triangles = triangles;
+  r.face_ids = view.face_ids.empty() ? nullptr : face_ids;
+  for (int a = 0; a < 3; ++a) {
+    r.bounds_min[a] = view.scene->bounds_min[a];
+    r.bounds_max[a] = view.scene->bounds_max[a];
+    r.frame_origin[a] = view.scene->frame_origin[a];
+  }
+  r.max_depth = view.scene->max_depth;
+  r.ref_count = uint32_t(view.leaf_refs.size());
+  r.triangle_count = uint32_t(view.triangles.size());
+  return r;
+}
+
 }  // namespace kdt::tracer

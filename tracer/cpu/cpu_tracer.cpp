@@ -12,20 +12,7 @@
 namespace kdt::tracer {
 
 TreeRef ref_of(const format::TreeView& tree) {
-  TreeRef r;
-  r.nodes = tree.nodes.data();
-  r.leaf_refs = tree.leaf_refs.data();
-  r.triangles = tree.triangles.data();
-  r.face_ids = tree.face_ids.empty() ? nullptr : tree.face_ids.data();
-  for (int k = 0; k < 3; ++k) {
-    r.bounds_min[k] = tree.scene->bounds_min[k];
-    r.bounds_max[k] = tree.scene->bounds_max[k];
-    r.frame_origin[k] = tree.scene->frame_origin[k];
-  }
-  r.max_depth = tree.scene->max_depth;
-  r.ref_count = uint32_t(tree.leaf_refs.size());
-  r.triangle_count = uint32_t(tree.triangles.size());
-  return r;
+  return make_tree_ref(tree, tree.nodes.data(), tree.leaf_refs.data(), tree.triangles.data(), tree.face_ids.data());
 }
 
 int hardware_threads() {

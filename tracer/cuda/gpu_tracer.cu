@@ -177,20 +177,8 @@ GpuTracer::GpuTracer(int device, const format::TreeView& tree, GpuTracerOptions 
   m.triangles = upload_section(tree.triangles, "the tree's triangle records", device);
   m.face_ids = upload_section(tree.face_ids, "the tree's face ids", device);
 
-  const format::SceneInfo& scene = *tree.scene;
-  TreeRef& r = m.ref;
-  r.nodes = m.nodes.as<format::Node>();
-  r.leaf_refs = m.leaf_refs.as<uint32_t>();
-  r.triangles = m.triangles.as<format::TriangleRecord>();
-  r.face_ids = tree.face_ids.empty() ? nullptr : m.face_ids.as<uint32_t>();
-  for (int a = 0; a < 3; ++a) {
-    r.bounds_min[a] = scene.bounds_min[a];
-    r.bounds_max[a] = scene.bounds_max[a];
-    r.frame_origin[a] = scene.frame_origin[a];
-  }
-  r.max_depth = scene.max_depth;
-  r.ref_count = uint32_t(tree.leaf_refs.size());
-  r.triangle_count = uint32_t(tree.triangles.size());
+  m.ref = make_tree_ref(tree, m.nodes.as<format::Node>(), m.leaf_refs.as<uint32_t>(),
+                        m.triangles.as<format::TriangleRecord>(), m.face_ids.as<uint32_t>());
 }
 
 GpuTracer::~GpuTracer() = default;
