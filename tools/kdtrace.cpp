@@ -1,6 +1,6 @@
 // kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
 //   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
-//           [--threads N] [--cpu-kernel auto|scalar|avx512x16] [--occlusion] [--repeat N] [--stream]
+//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|adaptive] [--occlusion] [--repeat N] [--stream]
 //   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
 // Prints a human summary and one machine-readable line starting with "kdtrace_result".
 #include <algorithm>
@@ -298,10 +298,13 @@ int main(int argc, char** argv) {
   app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
   std::map<std::string, CpuKernel> cpu_kernels;
-  for (const CpuKernel k : {CpuKernel::kAuto, CpuKernel::kScalar, CpuKernel::kAvx512}) cpu_kernels[cpu_kernel_name(k)] = k;
+  for (const CpuKernel k : {CpuKernel::kAuto, CpuKernel::kScalar, CpuKernel::kAvx512, CpuKernel::kAdaptive})
+    cpu_kernels[cpu_kernel_name(k)] = k;
   std::string cpu_kernel = "auto";
   app.add_option("--cpu-kernel", cpu_kernel,
-                 "CPU: scalar (one ray at a time), avx512x16 (rays in AVX-512 lanes; same hits) or auto")
+                 "CPU: scalar (one ray at a time), avx512x16 (rays in AVX-512 lanes), adaptive (each thread "
+                 "switches to whichever of the two is faster on the rays at hand) or auto (adaptive with "
+                 "AVX-512, else scalar); the hits are the same")
       ->check(CLI::IsMember(cpu_kernels));
   app.add_flag("--stream", opt.stream,
                "GPU: stream the rays in batches with copies overlapping kernels (as for ray sets larger than the card's memory) and time that");

@@ -31,9 +31,10 @@ TEST_CASE("AVX-512 lanes give the scalar core's hits bit for bit", "[tracer][avx
     WARN("this CPU has no AVX-512: the 16-lane kernel is not tested here");
     CHECK_THROWS_AS(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAvx512), std::runtime_error);
     CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAuto) == tracer::CpuKernel::kScalar);
+    CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAdaptive) == tracer::CpuKernel::kScalar);
     return;
   }
-  CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAuto) == tracer::CpuKernel::kAvx512);
+  CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAuto) == tracer::CpuKernel::kAdaptive);
   const size_t n = kSanitized ? 3000 : 20000;
   for (const char* name : {"bunny_res4.ply", "spot.ply", "teapot.ply"}) {
     SECTION(name) {
@@ -56,6 +57,24 @@ TEST_CASE("AVX-512 lanes give the scalar core's hits bit for bit", "[tracer][avx
             }
           }
         }
+      }
+    }
+  }
+}
+
+TEST_CASE("the adaptive CPU kernel gives the scalar core's hits, probes and switches included", "[tracer][avx512]") {
+  if (!tracer::avx512_kernel_available()) return;  // adaptive is then the scalar kernel (checked above)
+  const auto soup = builder::load_mesh(mesh_path("teapot.ply"));
+  const auto tree = builder::build_tree(soup, {});
+  const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+  // Three full chunks and a partial one per thread count: each thread's first full chunk is split
+  // between the two kernels (its probe), whichever it then keeps.
+  for (const auto& rays : {rays_from_outside(tree.scene, 3 * 4096 + 37, 41), rays_from_inside(tree.scene, 3 * 4096 + 37, 42)}) {
+    for (const auto q : {tracer::Query::kClosest, tracer::Query::kAny}) {
+      const auto scalar = run(ref, rays, q, tracer::CpuKernel::kScalar, 1);
+      for (const int threads : {1, 2}) {
+        INFO(rays.size() << " rays, query " << int(q) << ", " << threads << " threads");
+        CHECK(differing_hits(scalar, run(ref, rays, q, tracer::CpuKernel::kAdaptive, threads)) == 0);
       }
     }
   }

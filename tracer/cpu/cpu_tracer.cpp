@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -24,6 +25,13 @@ namespace {
 
 // Small enough to balance the tail, large enough that the counter is not contended.
 constexpr size_t kChunkRays = 4096;
+// kAdaptive: every kProbeEvery-th chunk of a thread (its first included) traces kProbeRays rays
+// with the other kernel, which takes over when it was faster per ray by kSwitchMargin. Probing
+// costs the slower kernel 1/128 of the rays (about 0.5% on incoherent rays); switching gains
+// 3-18% on primary rays of small and indoor scenes (bench/RESULTS.md). The margin keeps timing
+// noise from flipping kernels that are about equal.
+constexpr size_t kProbeEvery = 32, kProbeRays = 1024;
+constexpr double kSwitchMargin = 1.08;
 
 template <Query Q, int kStack>
 void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
@@ -37,14 +45,29 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
     constexpr int kStack = decltype(stack_size)::value;
     std::atomic<size_t> next{0};
     auto worker = [&] {
-      for (;;) {
-        const size_t begin = next.fetch_add(kChunkRays, std::memory_order_relaxed);
-        if (begin >= rays.size()) return;
-        const size_t count = std::min(kChunkRays, rays.size() - begin);
-        if (kernel == CpuKernel::kAvx512) {
+      bool wide = kernel != CpuKernel::kScalar;  // with kAdaptive, this thread's current choice
+      auto run = [&](bool use_wide, size_t begin, size_t count) {  // returns the time per ray, ns
+        const auto t0 = std::chrono::steady_clock::now();
+        if (use_wide) {
           trace_range_avx512(tree, rays.data() + begin, hits.data() + begin, count, Q);
         } else {
           trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
+        }
+        const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0);
+        return double(ns.count()) / double(count);
+      };
+      for (size_t chunk = 0;; ++chunk) {
+        const size_t begin = next.fetch_add(kChunkRays, std::memory_order_relaxed);
+        if (begin >= rays.size()) return;
+        const size_t count = std::min(kChunkRays, rays.size() - begin);
+        if (kernel == CpuKernel::kAdaptive && chunk % kProbeEvery == 0 && count == kChunkRays) {
+          // The chunk's first rays on the other kernel, the rest on this one: neighbouring rays
+          // (pixels, surface points), so both kernels are timed on the same kind of rays.
+          const double other = run(!wide, begin, kProbeRays);
+          const double current = run(wide, begin + kProbeRays, count - kProbeRays);
+          if (other * kSwitchMargin < current) wide = !wide;
+        } else {
+          run(wide, begin, count);
         }
       }
     };
@@ -64,7 +87,8 @@ CpuKernel resolve_cpu_kernel(CpuKernel kernel) {
   static const bool wide = avx512_kernel_available();  // the CPU does not change
   if (kernel == CpuKernel::kAvx512 && !wide)
     throw std::runtime_error("the avx512x16 CPU kernel needs AVX-512 (F, DQ, BW, VL), which this CPU lacks");
-  if (kernel == CpuKernel::kAuto) return wide ? CpuKernel::kAvx512 : CpuKernel::kScalar;
+  if (kernel == CpuKernel::kAdaptive && !wide) return CpuKernel::kScalar;  // nothing to choose from
+  if (kernel == CpuKernel::kAuto) return wide ? CpuKernel::kAdaptive : CpuKernel::kScalar;
   return kernel;
 }
 
@@ -72,6 +96,7 @@ const char* cpu_kernel_name(CpuKernel kernel) {
   switch (kernel) {
     case CpuKernel::kScalar: return "scalar";
     case CpuKernel::kAvx512: return "avx512x16";
+    case CpuKernel::kAdaptive: return "adaptive";
     default: return "auto";
   }
 }
