@@ -26,7 +26,8 @@ namespace {
 // Small enough to balance the tail, large enough that the counter is not contended.
 constexpr size_t kChunkRays = 4096;
 // kAdaptive: every kProbeEvery-th chunk of a thread (its first included) traces kProbeRays rays
-// with the other kernel, which takes over when it was faster per ray by kSwitchMargin. Probing
+// with the other kernel, which takes over when it was faster per ray by kSwitchMargin twice in a
+// row. Probing
 // costs the slower kernel 1/128 of the rays (about 0.5% on incoherent rays); switching gains
 // 3-18% on primary rays of small and indoor scenes (bench/RESULTS.md). The margin keeps timing
 // noise from flipping kernels that are about equal.
@@ -46,6 +47,7 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
     std::atomic<size_t> next{0};
     auto worker = [&] {
       bool wide = kernel != CpuKernel::kScalar;  // with kAdaptive, this thread's current choice
+      bool confirming = false;                   // the last probe favoured the other kernel
       auto run = [&](bool use_wide, size_t begin, size_t count) {  // returns the time per ray, ns
         const auto t0 = std::chrono::steady_clock::now();
         if (use_wide) {
@@ -60,12 +62,16 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
         const size_t begin = next.fetch_add(kChunkRays, std::memory_order_relaxed);
         if (begin >= rays.size()) return;
         const size_t count = std::min(kChunkRays, rays.size() - begin);
-        if (kernel == CpuKernel::kAdaptive && chunk % kProbeEvery == 0 && count == kChunkRays) {
+        if (kernel == CpuKernel::kAdaptive && (confirming || chunk % kProbeEvery == 0) && count == kChunkRays) {
           // The chunk's first rays on the other kernel, the rest on this one: neighbouring rays
-          // (pixels, surface points), so both kernels are timed on the same kind of rays.
+          // (pixels, surface points), so both kernels are timed on the same kind of rays. A switch
+          // needs two probes in a row: one slow spell of the machine would otherwise put the
+          // thread on the wrong kernel until the next probe, 32 chunks later.
           const double other = run(!wide, begin, kProbeRays);
           const double current = run(wide, begin + kProbeRays, count - kProbeRays);
-          if (other * kSwitchMargin < current) wide = !wide;
+          const bool other_faster = other * kSwitchMargin < current;
+          if (other_faster && confirming) wide = !wide;
+          confirming = other_faster && !confirming;
         } else {
           run(wide, begin, count);
         }
