@@ -62,7 +62,7 @@ TEST_CASE("AVX-512 lanes give the scalar core's hits bit for bit", "[tracer][avx
   }
 }
 
-TEST_CASE("the adaptive CPU kernel gives the scalar core's hits, probes and switches included", "[tracer][avx512]") {
+TEST_CASE("the adaptive CPU kernel gives the scalar core's hits, probes included", "[tracer][avx512]") {
   if (!tracer::avx512_kernel_available()) return;  // adaptive is then the scalar kernel (checked above)
   const auto soup = builder::load_mesh(mesh_path("teapot.ply"));
   const auto tree = builder::build_tree(soup, {});

@@ -27,10 +27,9 @@ namespace {
 constexpr size_t kChunkRays = 4096;
 // kAdaptive: every kProbeEvery-th chunk of a thread (its first included) traces kProbeRays rays
 // with the other kernel, which takes over when it was faster per ray by kSwitchMargin twice in a
-// row. Probing
-// costs the slower kernel 1/128 of the rays (about 0.5% on incoherent rays); switching gains
-// 3-18% on primary rays of small and indoor scenes (bench/RESULTS.md). The margin keeps timing
-// noise from flipping kernels that are about equal.
+// row. Probing costs the slower kernel 1/128 of the rays (about 0.5% on incoherent rays);
+// switching gains 3-18% on primary rays of small and indoor scenes (bench/RESULTS.md). The margin
+// keeps timing noise from flipping kernels that are about equal.
 constexpr size_t kProbeEvery = 32, kProbeRays = 1024;
 constexpr double kSwitchMargin = 1.08;
 
@@ -48,13 +47,16 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
     auto worker = [&] {
       bool wide = kernel != CpuKernel::kScalar;  // with kAdaptive, this thread's current choice
       bool confirming = false;                   // the last probe favoured the other kernel
-      auto run = [&](bool use_wide, size_t begin, size_t count) {  // returns the time per ray, ns
-        const auto t0 = std::chrono::steady_clock::now();
+      auto run = [&](bool use_wide, size_t begin, size_t count) {
         if (use_wide) {
           trace_range_avx512(tree, rays.data() + begin, hits.data() + begin, count, Q);
         } else {
           trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
         }
+      };
+      auto ns_per_ray = [&](bool use_wide, size_t begin, size_t count) {  // run, timed
+        const auto t0 = std::chrono::steady_clock::now();
+        run(use_wide, begin, count);
         const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0);
         return double(ns.count()) / double(count);
       };
@@ -67,8 +69,8 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
           // (pixels, surface points), so both kernels are timed on the same kind of rays. A switch
           // needs two probes in a row: one slow spell of the machine would otherwise put the
           // thread on the wrong kernel until the next probe, 32 chunks later.
-          const double other = run(!wide, begin, kProbeRays);
-          const double current = run(wide, begin + kProbeRays, count - kProbeRays);
+          const double other = ns_per_ray(!wide, begin, kProbeRays);
+          const double current = ns_per_ray(wide, begin + kProbeRays, count - kProbeRays);
           const bool other_faster = other * kSwitchMargin < current;
           if (other_faster && confirming) wide = !wide;
           confirming = other_faster && !confirming;
