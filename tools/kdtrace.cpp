@@ -1,6 +1,7 @@
 // kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
 //   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
-//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|adaptive] [--occlusion] [--repeat N] [--stream]
+//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|adaptive] [--leaf-blocks auto|on|off]
+//           [--occlusion] [--repeat N] [--stream]
 //   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
 // Prints a human summary and one machine-readable line starting with "kdtrace_result".
 #include <algorithm>
@@ -39,6 +40,7 @@ struct Options {
   bool occlusion = false;
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
   CpuKernel cpu_kernel = CpuKernel::kAuto;
+  LeafBlocksMode leaf_blocks = LeafBlocksMode::kBySize;
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -80,9 +82,12 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
   const CpuKernel kernel = resolve_cpu_kernel(opt.cpu_kernel);
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
-  const TreeRef ref = ref_of(tree);
-  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(ref, rays, hits, query, threads, kernel); });
-  r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel);
+  const double t0 = now_ms();
+  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks);  // like a GPU upload: not timed
+  const double prepare_ms = now_ms() - t0;
+  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel); });
+  r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel) +
+            " leaf_blocks=" + (prepared.blocked ? "1" : "0") + " prepare_ms=" + std::to_string(prepare_ms);
   return r;
 }
 
@@ -306,6 +311,14 @@ int main(int argc, char** argv) {
                  "switches to whichever of the two is faster on the rays at hand) or auto (adaptive with "
                  "AVX-512, else scalar); the hits are the same")
       ->check(CLI::IsMember(cpu_kernels));
+  const std::map<std::string, LeafBlocksMode> leaf_block_modes = {
+      {"auto", LeafBlocksMode::kBySize}, {"on", LeafBlocksMode::kOn}, {"off", LeafBlocksMode::kOff}};
+  std::string leaf_blocks = "auto";
+  app.add_option("--leaf-blocks", leaf_blocks,
+                 "CPU, AVX-512 kernel: test leaves 8 triangles at a time on a transposed copy of the leaves "
+                 "(96 bytes per reference, built once before tracing); auto: when that copy takes at most " +
+                     std::to_string(kLeafBlocksMaxBytes >> 20) + " MiB; the hits are the same")
+      ->check(CLI::IsMember(leaf_block_modes));
   app.add_flag("--stream", opt.stream,
                "GPU: stream the rays in batches with copies overlapping kernels (as for ray sets larger than the card's memory) and time that");
   app.add_option("--repeat", opt.repeat, "timed runs after one warm-up; the median is reported")
@@ -323,6 +336,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 1;  // --help: 0; bad arguments: 1, after CLI11's message
   }
   opt.cpu_kernel = cpu_kernels.at(cpu_kernel);
+  opt.leaf_blocks = leaf_block_modes.at(leaf_blocks);
   if (opt.rays.empty() && opt.png.empty()) {
     std::fprintf(stderr, "kdtrace: error: give --rays IN --hits OUT, or --png OUT\n");
     return 1;

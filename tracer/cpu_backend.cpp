@@ -3,19 +3,18 @@
 #include <fstream>
 #include <utility>
 
-#include "tracer/cpu/cpu_tracer.h"
 
 namespace kdt::tracer {
 
 CpuBackend::CpuBackend(const format::TreeView& tree, int threads, std::string label)
-    : tree_(tree), threads_(threads <= 0 ? hardware_threads() : threads), name_(std::move(label)) {
+    : tree_(prepare_cpu_tree(ref_of(tree))), threads_(threads <= 0 ? hardware_threads() : threads), name_(std::move(label)) {
   if (name_.empty()) name_ = cpu_model_name() + " x" + std::to_string(threads_) + " threads";
 }
 
 std::string CpuBackend::name() const { return name_; }
 
 void CpuBackend::trace(std::span<const Ray> rays, std::span<Hit> hits, Query query) {
-  trace_cpu(ref_of(tree_), rays, hits, query, threads_);
+  trace_cpu(tree_, rays, hits, query, threads_);
 }
 
 std::string cpu_model_name() {

@@ -5,6 +5,7 @@
 
 #include "format/kdt_file.h"
 #include "tracer/backend.h"
+#include "tracer/cpu/cpu_tracer.h"
 
 namespace kdt::tracer {
 
@@ -16,7 +17,7 @@ class CpuBackend final : public TraceBackend {
   void trace(std::span<const Ray> rays, std::span<Hit> hits, Query query) override;
 
  private:
-  format::TreeView tree_;
+  CpuTree tree_;
   int threads_;
   std::string name_;
 };

@@ -41,6 +41,8 @@ TEST_CASE("AVX-512 lanes give the scalar core's hits bit for bit", "[tracer][avx
       const auto soup = builder::load_mesh(mesh_path(name));
       const auto tree = builder::build_tree(soup, {});
       tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+      REQUIRE(tracer::leaves_disjoint(ref));
+      const tracer::LeafBlocks leaf_blocks = tracer::make_leaf_blocks(ref);
       for (uint32_t depth : {ref.max_depth, 40u, 100u, 200u}) {  // stacks of 32, 64, 128, 256
         ref.max_depth = depth;  // a larger stack than the tree needs changes nothing
         for (const auto& rays : {rays_from_outside(tree.scene, n, 31), rays_from_inside(tree.scene, n, 32),
@@ -51,9 +53,12 @@ TEST_CASE("AVX-512 lanes give the scalar core's hits bit for bit", "[tracer][avx
             CHECK(differing_hits(scalar, run(ref, rays, q, tracer::CpuKernel::kAvx512, 1)) == 0);
             CHECK(differing_hits(scalar, run(ref, rays, q, tracer::CpuKernel::kAvx512, 2)) == 0);
             for (const auto wait : {tracer::LeafWait::kOff, tracer::LeafWait::kOn}) {  // both leaf paths
-              std::vector<tracer::Hit> hits(rays.size());
-              tracer::trace_range_avx512(ref, rays.data(), hits.data(), rays.size(), q, wait);
-              CHECK(differing_hits(scalar, hits) == 0);
+              for (const tracer::LeafBlocks* blocks : {static_cast<const tracer::LeafBlocks*>(nullptr), &leaf_blocks}) {
+                INFO("leaf wait " << int(wait) << ", leaf blocks " << (blocks ? "on" : "off"));
+                std::vector<tracer::Hit> hits(rays.size());
+                tracer::trace_range_avx512(ref, rays.data(), hits.data(), rays.size(), q, wait, blocks);
+                CHECK(differing_hits(scalar, hits) == 0);
+              }
             }
           }
         }

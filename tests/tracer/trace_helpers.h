@@ -28,18 +28,21 @@ inline size_t differing_hits(const std::vector<tracer::Hit>& a, const std::vecto
 }
 
 // The core one ray at a time (the logic the GPU kernel runs). Where the CPU has AVX-512, the
-// 16-lane kernel traces the same rays too and must give the same bits, so that every test
-// through here checks both CPU kernels.
+// 16-lane kernel traces the same rays too, with and without leaf blocks, and must give the same
+// bits, so that every test through here checks both CPU kernels and both of the wide one's leaf tests.
 inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::vector<tracer::Ray>& rays,
                                       tracer::Query query = tracer::Query::kClosest) {
   std::vector<tracer::Hit> hits(rays.size());
   const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
   tracer::trace_cpu(ref, rays, hits, query, 0, tracer::CpuKernel::kScalar);
   if (tracer::avx512_kernel_available()) {
-    std::vector<tracer::Hit> wide(rays.size());
-    tracer::trace_cpu(ref, rays, wide, query, 0, tracer::CpuKernel::kAvx512);
-    INFO("rays where the AVX-512 kernel differs from the scalar core");
-    REQUIRE(differing_hits(hits, wide) == 0);
+    for (const auto blocks : {tracer::LeafBlocksMode::kOn, tracer::LeafBlocksMode::kOff}) {  // both leaf tests
+      const auto prepared = tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kAvx512, blocks);
+      std::vector<tracer::Hit> wide(rays.size());
+      tracer::trace_cpu(prepared, rays, wide, query, 0, tracer::CpuKernel::kAvx512);
+      INFO("rays where the AVX-512 kernel differs from the scalar core, leaf blocks " << (prepared.blocked ? "on" : "off"));
+      REQUIRE(differing_hits(hits, wide) == 0);
+    }
   }
   return hits;
 }

@@ -9,6 +9,9 @@ struct Interval {
   float t0, t1;
 };
 
+// Outward rounding margin of the clip (relative, as pbrt's gamma(3) on the far distance).
+inline constexpr float kBoxClipMargin = 4.0f * 5.96e-08f;
+
 // Clips [tmin, tmax] to the box. Returns false when the ray misses it (or the interval is empty).
 // Parallel axes test the origin against the slab directly (an origin on the slab face is inside).
 // The interval is widened by a few ulps so that rounding never skips a hit on a box face; hits
@@ -29,10 +32,8 @@ KDT_HD bool clip_to_box(const PreparedRay& r, float tmin, float tmax, const floa
       tn = tf;
       tf = s;
     }
-    // Outward rounding margin (relative, as pbrt's gamma(3) on the far distance).
-    constexpr float kMargin = 4.0f * 5.96e-08f;
-    tn -= abs_f(tn) * kMargin;
-    tf += abs_f(tf) * kMargin;
+    tn -= abs_f(tn) * kBoxClipMargin;
+    tf += abs_f(tf) * kBoxClipMargin;
     t0 = tn > t0 ? tn : t0;
     t1 = tf < t1 ? tf : t1;
   }

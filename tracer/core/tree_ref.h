@@ -18,7 +18,7 @@ struct TreeRef {
   float frame_origin[3] = {0, 0, 0};
   uint32_t max_depth = 0;
   // Section sizes (elements), for back ends that adapt to the tree's footprint; the core ignores them.
-  uint32_t ref_count = 0, triangle_count = 0;
+  uint32_t node_count = 0, ref_count = 0, triangle_count = 0;
 
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids ? face_ids[record] : record; }
 };
@@ -40,6 +40,7 @@ TreeRef make_tree_ref(const View& view, const format::Node* nodes, const uint32_
     r.frame_origin[a] = view.scene->frame_origin[a];
   }
   r.max_depth = view.scene->max_depth;
+  r.node_count = uint32_t(view.nodes.size());
   r.ref_count = uint32_t(view.leaf_refs.size());
   r.triangle_count = uint32_t(view.triangles.size());
   return r;

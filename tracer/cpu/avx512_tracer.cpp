@@ -1,5 +1,6 @@
 #include "tracer/cpu/avx512_tracer.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <new>
@@ -17,7 +18,7 @@ namespace kdt::tracer {
 #if !defined(KDT_AVX512_KERNEL)
 
 bool avx512_kernel_available() { return false; }
-void trace_range_avx512(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait) {
+void trace_range_avx512(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait, const LeafBlocks*) {
   throw std::logic_error("trace_range_avx512: not compiled in (needs GCC on x86-64)");
 }
 
@@ -53,6 +54,7 @@ struct Lanes {
   alignas(64) int32_t node[kLanes], sp[kLanes];
   alignas(64) int32_t stack_node[kStack][kLanes];
   alignas(64) float stack_t0[kStack][kLanes], stack_t1[kStack][kLanes];
+  float plucker[kLanes][9];  // with leaf blocks: PluckerIntersector's o, d, m per lane (take_fed_ray)
   __mmask16 parallel[3] = {0, 0, 0};
   __mmask16 live = 0;
   alignas(16) unsigned char isect[kLanes][sizeof(PluckerIntersector)];
@@ -95,12 +97,195 @@ bool start_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, const Ray& 
   return true;
 }
 
+// With leaf blocks the lanes take their rays from a RayFeed: start_lane's set-up (prepare_ray,
+// clip_to_box, split_slack, the Plücker line) for 16 rays at once, with the same float operations
+// in the same order, so the same values; a lane that frees up only copies one entry. (The
+// scalar set-up of each new ray was about 15% of the time on small trees.) Rays that miss the box
+// get their (miss) hit at once and never take a lane.
+struct RayFeed {
+  alignas(64) float o[3][kLanes], inv_d[3][kLanes], slack[3][kLanes], plucker[9][kLanes];
+  alignas(64) float t0[kLanes], t1[kLanes], tmin[kLanes], tmax[kLanes];
+  alignas(64) uint32_t parallel[3][kLanes];  // 0 or 1
+  size_t index[kLanes];
+  int size = 0, next = 0;  // entries [next, size) are still to be taken
+};
+
+// Prepares rays [FIRST, FIRST + N) (N <= 16) into FEED (emptied first); writes the hits of those
+// that do not enter the box with MISS.
+inline void feed_rays(const TreeRef& tree, const Ray* rays, Hit* hits, size_t first, int n, const Hit& miss,
+                      RayFeed& feed) {
+  static_assert(sizeof(Ray) == 8 * sizeof(float));
+  const auto in = __mmask16(n >= kLanes ? 0xffffu : (1u << n) - 1);
+  const __m512i at = _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                        _mm512_set1_epi32(8));
+  const auto* base = reinterpret_cast<const float*>(rays + first);
+  auto field = [&](int f) __attribute__((always_inline)) {  // float F of each ray (Ray: o, tmin, d, tmax)
+    return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), in, _mm512_add_epi32(at, _mm512_set1_epi32(f)), base, 4);
+  };
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  const __m512 o[3] = {field(0), field(1), field(2)}, d[3] = {field(4), field(5), field(6)};
+  const __m512 tmin = field(3), tmax = field(7);
+  auto finite = [&](__m512 x) __attribute__((always_inline)) {  // is_finite: x - x == 0
+    return _mm512_cmp_ps_mask(_mm512_sub_ps(x, x), zero, _CMP_EQ_OQ);
+  };
+  // prepare_ray
+  __mmask16 valid = __mmask16(in & finite(o[0]) & finite(o[1]) & finite(o[2]) & finite(d[0]) & finite(d[1]) &
+                              finite(d[2]) & finite(tmin) & _mm512_cmp_ps_mask(tmax, tmin, _CMP_GE_OQ));
+  __m512 inv_d[3];
+  __mmask16 parallel[3];
+  for (int a = 0; a < 3; ++a) {
+    const __mmask16 d_zero = _mm512_cmp_ps_mask(d[a], zero, _CMP_EQ_OQ);
+    const __m512 inv = _mm512_div_ps(one, _mm512_mask_blend_ps(d_zero, d[a], one));
+    const __mmask16 bounded = _mm512_cmp_ps_mask(_mm512_abs_ps(inv), _mm512_set1_ps(kFloatMax), _CMP_LE_OQ);
+    parallel[a] = __mmask16(d_zero | ~bounded);
+    inv_d[a] = _mm512_mask_blend_ps(parallel[a], inv, zero);
+  }
+  valid = __mmask16(valid & ~(parallel[0] & parallel[1] & parallel[2]));
+  // clip_to_box
+  __m512 t0 = tmin, t1 = tmax;
+  __mmask16 outside = 0;
+  for (int a = 0; a < 3; ++a) {
+    const __m512 lo = _mm512_set1_ps(tree.bounds_min[a]), hi = _mm512_set1_ps(tree.bounds_max[a]);
+    outside = __mmask16(outside | _mm512_mask_cmp_ps_mask(parallel[a], o[a], lo, _CMP_LT_OQ) |
+                        _mm512_mask_cmp_ps_mask(parallel[a], o[a], hi, _CMP_GT_OQ));
+    const __m512 t_lo = _mm512_mul_ps(_mm512_sub_ps(lo, o[a]), inv_d[a]), t_hi = _mm512_mul_ps(_mm512_sub_ps(hi, o[a]), inv_d[a]);
+    const __mmask16 negative = _mm512_cmp_ps_mask(inv_d[a], zero, _CMP_LT_OQ);
+    __m512 tn = _mm512_mask_blend_ps(negative, t_lo, t_hi), tf = _mm512_mask_blend_ps(negative, t_hi, t_lo);
+    tn = _mm512_sub_ps(tn, _mm512_mul_ps(_mm512_abs_ps(tn), _mm512_set1_ps(kBoxClipMargin)));
+    tf = _mm512_add_ps(tf, _mm512_mul_ps(_mm512_abs_ps(tf), _mm512_set1_ps(kBoxClipMargin)));
+    const auto crossing = __mmask16(~parallel[a]);
+    t0 = _mm512_mask_max_ps(t0, crossing, tn, t0);  // tn > t0 ? tn : t0, as the scalar clip
+    t1 = _mm512_mask_min_ps(t1, crossing, tf, t1);  // tf < t1 ? tf : t1
+  }
+  const auto enter = __mmask16(valid & ~outside & _mm512_cmp_ps_mask(t0, t1, _CMP_LE_OQ));
+  for (unsigned m = in & ~enter; m != 0; m &= m - 1) hits[first + __builtin_ctz(m)] = miss;
+  // The entering rays, compressed to the front of FEED.
+  auto put = [&](float* to, __m512 v) __attribute__((always_inline)) { _mm512_store_ps(to, _mm512_maskz_compress_ps(enter, v)); };
+  const __m512i ones = _mm512_set1_epi32(1);
+  for (int a = 0; a < 3; ++a) {
+    const float extent = max_f(abs_f(tree.bounds_min[a]), abs_f(tree.bounds_max[a]));  // split_slack
+    put(feed.o[a], o[a]);
+    put(feed.inv_d[a], inv_d[a]);
+    put(feed.slack[a], _mm512_mul_ps(_mm512_mul_ps(_mm512_add_ps(_mm512_abs_ps(o[a]), _mm512_set1_ps(extent)),
+                                                   _mm512_abs_ps(inv_d[a])),
+                                     _mm512_set1_ps(kSplitSlack)));
+    _mm512_store_si512(feed.parallel[a], _mm512_maskz_compress_epi32(enter, _mm512_maskz_mov_epi32(parallel[a], ones)));
+  }
+  // PluckerIntersector's line: o - frame_origin, d, (o - frame_origin) x d.
+  __m512 po[3];
+  for (int a = 0; a < 3; ++a) po[a] = _mm512_sub_ps(o[a], _mm512_set1_ps(tree.frame_origin[a]));
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    put(feed.plucker[a], po[a]);
+    put(feed.plucker[3 + a], d[a]);
+    put(feed.plucker[6 + a], _mm512_sub_ps(_mm512_mul_ps(po[b], d[c]), _mm512_mul_ps(po[c], d[b])));
+  }
+  put(feed.t0, t0);
+  put(feed.t1, t1);
+  put(feed.tmin, tmin);
+  put(feed.tmax, tmax);
+  int size = 0;
+  for (unsigned m = enter; m != 0; m &= m - 1) feed.index[size++] = first + __builtin_ctz(m);
+  feed.size = size;
+  feed.next = 0;
+}
+
+// Lane K takes FEED's next entry (there must be one): what start_lane sets, copied, with the
+// lane's Plücker line in place of a PluckerIntersector (test_leaf_blocks reads the line).
+template <class Q, int kStack>
+[[gnu::always_inline]] inline void take_fed_ray(Lanes<Q, kStack>& lanes, int k, RayFeed& feed) {
+  const int j = feed.next++;
+  new (lanes.query[k]) Q(feed.tmin[j], feed.tmax[j]);
+  lanes.ray_index[k] = feed.index[j];
+  const auto bit = __mmask16(1u << k);
+  for (int a = 0; a < 3; ++a) {
+    lanes.o[a][k] = feed.o[a][j];
+    lanes.inv_d[a][k] = feed.inv_d[a][j];
+    lanes.slack[a][k] = feed.slack[a][j];
+    lanes.parallel[a] = feed.parallel[a][j] ? __mmask16(lanes.parallel[a] | bit) : __mmask16(lanes.parallel[a] & ~bit);
+  }
+  for (int r = 0; r < 9; ++r) lanes.plucker[k][r] = feed.plucker[r][j];
+  lanes.t0[k] = feed.t0[j];
+  lanes.t1[k] = feed.t1[j];
+  lanes.node[k] = 0;
+  lanes.sp[k] = 0;
+}
+
+// test_leaf on the leaf's blocks (tracer/cpu/leaf_blocks.h): PluckerIntersector::intersect for up to
+// 8 triangles at once, with the same float operations in the same order, so the same results.
+// The (rare) triangles that pass go to the query one by one in reference order, each re-checked
+// against the query's interval as it is then, exactly as the scalar loop would see them.
+template <class Q>
+[[gnu::always_inline]] inline bool test_leaf_blocks(const TreeRef& tree, const LeafBlocks& blocks, format::Node leaf,
+                                                    const float* ray, Q& query) {
+  const uint32_t count = leaf.ref_count();
+  if (count == 0) return false;
+  // The lambdas are forced inline: GCC otherwise calls `side` out of line (12% of the time).
+  auto row = [&](int r) __attribute__((always_inline)) { return _mm256_set1_ps(ray[r]); };
+  const __m256 ox = row(0), oy = row(1), oz = row(2), dx = row(3), dy = row(4), dz = row(5);
+  const __m256 mx = row(6), my = row(7), mz = row(8);
+  const __m256 zero = _mm256_setzero_ps(), edge_slack = _mm256_set1_ps(PluckerIntersector::kEdgeSlack);
+  const float* block = blocks.fields.get() + size_t(leaf.first_ref) * kRecordFloats;
+  for (uint32_t first = 0; first < count; first += 8) {
+    const auto valid = __mmask8(count - first >= 8 ? 0xffu : (1u << (count - first)) - 1);
+    auto f = [&](uint32_t j) __attribute__((always_inline)) { return _mm256_maskz_loadu_ps(valid, block + size_t(j) * count + first); };
+    auto side = [&](uint32_t e) __attribute__((always_inline)) {  // PluckerIntersector::side of edge E
+      const uint32_t b = 6 * e;
+      const __m256 dm = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, f(b + 3)), _mm256_mul_ps(dy, f(b + 4))),
+                                      _mm256_mul_ps(dz, f(b + 5)));
+      const __m256 em = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(f(b), mx), _mm256_mul_ps(f(b + 1), my)),
+                                      _mm256_mul_ps(f(b + 2), mz));
+      return _mm256_add_ps(dm, em);
+    };
+    const __m256 s0 = side(0), s1 = side(1), s2 = side(2);
+    const __m256 sum = _mm256_add_ps(_mm256_add_ps(s0, s1), s2);
+    const __m256 slack = _mm256_mul_ps(edge_slack, _mm256_and_ps(sum, _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff))));
+    const __m256 neg_slack = _mm256_sub_ps(zero, slack);
+    __mmask8 front = _mm256_mask_cmp_ps_mask(valid, sum, zero, _CMP_GT_OQ);
+    front = _mm256_mask_cmp_ps_mask(front, s0, neg_slack, _CMP_GE_OQ);
+    front = _mm256_mask_cmp_ps_mask(front, s1, neg_slack, _CMP_GE_OQ);
+    front = _mm256_mask_cmp_ps_mask(front, s2, neg_slack, _CMP_GE_OQ);
+    __mmask8 back = _mm256_mask_cmp_ps_mask(valid, sum, zero, _CMP_LT_OQ);
+    back = _mm256_mask_cmp_ps_mask(back, s0, slack, _CMP_LE_OQ);
+    back = _mm256_mask_cmp_ps_mask(back, s1, slack, _CMP_LE_OQ);
+    back = _mm256_mask_cmp_ps_mask(back, s2, slack, _CMP_LE_OQ);
+    // Distances for all 8 (the block's v0 and normal rows are loaded anyway); the scalar test
+    // rejects den == 0 (a NaN den goes on and fails on t).
+    const __m256 nx = f(21), ny = f(22), nz = f(23);
+    const __m256 den = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, dx), _mm256_mul_ps(ny, dy)), _mm256_mul_ps(nz, dz));
+    __mmask8 hit = _mm256_mask_cmp_ps_mask(__mmask8(front | back), den, zero, _CMP_NEQ_UQ);
+    const __m256 num = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, _mm256_sub_ps(f(18), ox)),
+                                                   _mm256_mul_ps(ny, _mm256_sub_ps(f(19), oy))),
+                                     _mm256_mul_ps(nz, _mm256_sub_ps(f(20), oz)));
+    const __m256 t = _mm256_div_ps(num, den);
+    hit = _mm256_mask_cmp_ps_mask(hit, t, _mm256_set1_ps(query.tmin), _CMP_GE_OQ);
+    hit = _mm256_mask_cmp_ps_mask(hit, t, _mm256_set1_ps(query.tmax), _CMP_LE_OQ);
+    if (hit == 0) continue;
+    alignas(32) float t_v[8], s0_v[8], s2_v[8], sum_v[8];
+    _mm256_store_ps(t_v, t);
+    _mm256_store_ps(s0_v, s0);
+    _mm256_store_ps(s2_v, s2);
+    _mm256_store_ps(sum_v, sum);
+    for (unsigned m = hit; m != 0; m &= m - 1) {
+      const int i = __builtin_ctz(m);
+      if (!(t_v[i] >= query.tmin && t_v[i] <= query.tmax)) continue;  // an earlier one came nearer
+      const float inv_sum = 1.0f / sum_v[i];
+      const Candidate c{t_v[i], s2_v[i] * inv_sum, s0_v[i] * inv_sum, tree.leaf_refs[leaf.first_ref + first + uint32_t(i)]};
+      if (query.accept(c)) return true;
+    }
+  }
+  return false;
+}
+
 // Lane K is at LEAF: traverse_stack's leaf code, then its pop. False when the ray is done.
 // Inlined: out of line, its call costs 3-6% on small meshes.
 template <class Q, int kStack>
-[[gnu::always_inline]] inline bool leaf_lane(const TreeRef& tree, Lanes<Q, kStack>& lanes, int k, format::Node leaf) {
+[[gnu::always_inline]] inline bool leaf_lane(const TreeRef& tree, const LeafBlocks* blocks, Lanes<Q, kStack>& lanes,
+                                             int k, format::Node leaf) {
   Q& query = lanes.query_of(k);
-  if (test_leaf(tree, leaf, lanes.isect_of(k), query) || query.done_after_leaf(lanes.t1[k])) return false;
+  const bool stop = blocks ? test_leaf_blocks(tree, *blocks, leaf, lanes.plucker[k], query)
+                           : test_leaf(tree, leaf, lanes.isect_of(k), query);
+  if (stop || query.done_after_leaf(lanes.t1[k])) return false;
   while (lanes.sp[k] > 0) {
     const int s = --lanes.sp[k];
     if (lanes.stack_t0[s][k] <= query.tmax) {
@@ -180,16 +365,33 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
 //
 // kWaitForLeaves: a lane that reaches a non-empty leaf first prefetches the leaf's references,
 // one round later prefetches the triangles they name, and is tested one round after that, while
-// the other lanes step on. Worth it only when the leaves' data is far beyond the last-level cache
-// (the lane idles two rounds per leaf): on 2 Zen 5 cores, +7-15% on the dragon's diffuse and ao
-// rays (90 MB of triangles and references), 4-8% slower on armadillo (35 MB) and smaller meshes.
+// the other lanes step on (with leaf blocks: prefetches the block, tested one round later).
+// Worth it only when the leaves' data is far beyond the last-level cache (the lane idles two
+// rounds per leaf): on 2 Zen 5 cores, +7-15% on the dragon's diffuse and ao rays (90 MB of
+// triangles and references), 4-8% slower on armadillo (35 MB) and smaller meshes.
 template <class Q, int kStack, bool kWaitForLeaves>
-void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
+void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays, Hit* hits, size_t count) {
   static_assert(sizeof(format::Node) == 2 * sizeof(int32_t));
   constexpr int kGroups = 3;
   auto owned = std::make_unique<Lanes<Q, kStack>[]>(kGroups);
   size_t next_ray = 0;
+  RayFeed feed;
+  const Hit miss = Q(0.0f, 0.0f).result(tree);  // a query that found nothing
   auto refill = [&](Lanes<Q, kStack>& lanes, int k) {  // lane K takes the next ray that enters the box
+    if (blocks) {  // the vector set-up (RayFeed); it needs no PluckerIntersector
+      while (feed.next == feed.size && next_ray < count) {
+        const int n = int(std::min<size_t>(kLanes, count - next_ray));
+        feed_rays(tree, rays, hits, next_ray, n, miss, feed);
+        next_ray += size_t(n);
+      }
+      if (feed.next < feed.size) {
+        take_fed_ray(lanes, k, feed);
+        lanes.live = __mmask16(lanes.live | (1u << k));
+      } else {
+        lanes.live = __mmask16(lanes.live & ~(1u << k));
+      }
+      return;
+    }
     while (next_ray < count) {
       const size_t i = next_ray++;
       if (start_lane(tree, lanes, k, rays[i], i)) {
@@ -224,7 +426,7 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
     return f;
   };
   auto finish_leaf = [&](Lanes<Q, kStack>& lanes, int k, format::Node node) {  // a done ray makes room
-    if (!leaf_lane(tree, lanes, k, node)) {
+    if (!leaf_lane(tree, blocks, lanes, k, node)) {
       hits[lanes.ray_index[k]] = lanes.query_of(k).result(tree);
       refill(lanes, k);
     }
@@ -266,9 +468,17 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
         if (!kWaitForLeaves || node.ref_count() == 0) {
           finish_leaf(lanes, k, node);
         } else {
-          _mm_prefetch(reinterpret_cast<const char*>(tree.leaf_refs + node.first_ref), _MM_HINT_T0);
           lanes.waiting_leaf[k] = node;
-          lanes.wait_refs = __mmask16(lanes.wait_refs | (1u << k));
+          if (blocks) {  // one wait: the block holds the triangles themselves
+            const auto* block = reinterpret_cast<const char*>(blocks->fields.get() + size_t(node.first_ref) * kRecordFloats);
+            const size_t bytes = size_t(node.ref_count()) * kRecordFloats * sizeof(float);
+            for (size_t at = 0; at < bytes; at += 64) _mm_prefetch(block + at, _MM_HINT_T0);
+            _mm_prefetch(block + bytes - 1, _MM_HINT_T0);
+            lanes.wait_triangles = __mmask16(lanes.wait_triangles | (1u << k));
+          } else {
+            _mm_prefetch(reinterpret_cast<const char*>(tree.leaf_refs + node.first_ref), _MM_HINT_T0);
+            lanes.wait_refs = __mmask16(lanes.wait_refs | (1u << k));
+          }
         }
       }
     }
@@ -293,18 +503,18 @@ void trace_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
 constexpr size_t kWaitForLeavesBytes = size_t(64) << 20;
 
 void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
-                        LeafWait leaf_wait) {
+                        LeafWait leaf_wait, const LeafBlocks* blocks) {
   const size_t leaf_bytes =
       size_t(tree.triangle_count) * sizeof(format::TriangleRecord) + size_t(tree.ref_count) * sizeof(uint32_t);
   const bool wait = leaf_wait == LeafWait::kOn || (leaf_wait == LeafWait::kBySize && leaf_bytes >= kWaitForLeavesBytes);
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
     if (query == Query::kAny) {
-      wait ? trace_lanes<AnyHitQuery, kStack, true>(tree, rays, hits, count)
-           : trace_lanes<AnyHitQuery, kStack, false>(tree, rays, hits, count);
+      wait ? trace_lanes<AnyHitQuery, kStack, true>(tree, blocks, rays, hits, count)
+           : trace_lanes<AnyHitQuery, kStack, false>(tree, blocks, rays, hits, count);
     } else {
-      wait ? trace_lanes<ClosestHitQuery, kStack, true>(tree, rays, hits, count)
-           : trace_lanes<ClosestHitQuery, kStack, false>(tree, rays, hits, count);
+      wait ? trace_lanes<ClosestHitQuery, kStack, true>(tree, blocks, rays, hits, count)
+           : trace_lanes<ClosestHitQuery, kStack, false>(tree, blocks, rays, hits, count);
     }
   });
 }

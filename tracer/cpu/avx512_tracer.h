@@ -2,7 +2,9 @@
 // turn (one group's node gathers overlap the others' work). The inner-node step of
 // tracer/core/traverse_stack.h runs for all 16 lanes at once (same float operations in the same
 // order, so the same decisions); each lane that reaches a leaf runs the core's own leaf code
-// (Plücker test, query, stack pop) in scalar, and a lane whose ray is done takes the next ray.
+// (Plücker test, query, stack pop) in scalar, or, given the tree's leaf blocks (leaf_blocks.h),
+// the same Plücker test on 8 of the leaf's triangles at once; a lane whose ray is done takes the
+// next ray.
 // The hits are bit-identical to trace_ray's (tests/tracer/test_avx512_lanes.cpp checks that).
 //
 // Why: one ray at a time, every node visit waits on an unpredictable branch or, branch-free, on
@@ -15,6 +17,7 @@
 
 #include "tracer/core/ray.h"
 #include "tracer/core/tree_ref.h"
+#include "tracer/cpu/leaf_blocks.h"
 
 namespace kdt::tracer {
 
@@ -27,7 +30,8 @@ bool avx512_kernel_available();
 enum class LeafWait { kBySize, kOff, kOn };
 
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx512_kernel_available().
+// BLOCKS (optional, from make_leaf_blocks(TREE)): leaves are tested 8 triangles at a time.
 void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
-                        LeafWait leaf_wait = LeafWait::kBySize);
+                        LeafWait leaf_wait = LeafWait::kBySize, const LeafBlocks* blocks = nullptr);
 
 }  // namespace kdt::tracer

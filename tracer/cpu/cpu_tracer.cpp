@@ -39,8 +39,10 @@ void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
 }
 
 template <Query Q>
-void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, int threads,
+void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit> hits, int threads,
                CpuKernel kernel) {
+  const TreeRef& tree = prepared.ref;
+  const LeafBlocks* blocks = prepared.blocked ? &prepared.blocks : nullptr;
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
     std::atomic<size_t> next{0};
@@ -49,7 +51,7 @@ void trace_all(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hi
       bool confirming = false;                   // the last probe favoured the other kernel
       auto run = [&](bool use_wide, size_t begin, size_t count) {
         if (use_wide) {
-          trace_range_avx512(tree, rays.data() + begin, hits.data() + begin, count, Q);
+          trace_range_avx512(tree, rays.data() + begin, hits.data() + begin, count, Q, LeafWait::kBySize, blocks);
         } else {
           trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
         }
@@ -109,7 +111,25 @@ const char* cpu_kernel_name(CpuKernel kernel) {
   }
 }
 
+CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode blocks) {
+  CpuTree prepared;
+  prepared.ref = tree;
+  if (resolve_cpu_kernel(kernel) == CpuKernel::kScalar) return prepared;  // only the wide kernel reads blocks
+  prepared.blocked = (blocks == LeafBlocksMode::kOn ||
+                      (blocks == LeafBlocksMode::kBySize && leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&
+                     leaves_disjoint(tree);
+  if (prepared.blocked) prepared.blocks = make_leaf_blocks(tree);
+  return prepared;
+}
+
 void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
+               int threads, CpuKernel kernel) {
+  if (hits.size() != rays.size()) throw std::invalid_argument("trace_cpu: hits and rays differ in size");
+  if (rays.empty()) return;  // before building blocks for nothing
+  trace_cpu(prepare_cpu_tree(tree, kernel), rays, hits, query, threads, kernel);
+}
+
+void trace_cpu(const CpuTree& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
                int threads, CpuKernel kernel) {
   if (hits.size() != rays.size()) throw std::invalid_argument("trace_cpu: hits and rays differ in size");
   kernel = resolve_cpu_kernel(kernel);

@@ -8,6 +8,7 @@
 #include "format/kdt_file.h"
 #include "tracer/core/ray.h"
 #include "tracer/core/tree_ref.h"
+#include "tracer/cpu/leaf_blocks.h"
 
 namespace kdt::tracer {
 
@@ -29,7 +30,33 @@ enum class CpuKernel { kAuto, kScalar, kAvx512, kAdaptive };
 CpuKernel resolve_cpu_kernel(CpuKernel kernel);
 const char* cpu_kernel_name(CpuKernel kernel);  // "scalar", "avx512x16", "adaptive" (or "auto")
 
-// Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores.
+// A tree made ready for trace_cpu: the core's view, plus the leaves as 8-wide blocks for the
+// AVX-512 kernel (tracer/cpu/leaf_blocks.h). Prepare once, trace many times: the blocks of a large
+// tree take a while to build. TREE's sections must outlive it.
+struct CpuTree {
+  TreeRef ref;
+  LeafBlocks blocks;
+  bool blocked = false;  // blocks built: the wide kernel tests leaves on them
+};
+
+// Whether the wide kernel gets leaf blocks. By size: only when they take at most
+// kLeafBlocksMaxBytes (96 bytes per reference: 0.5 MB for bunny_res4, 151 MB for the dragon, 160 MB
+// for sponza_crytek). Measured on 2 Zen 5 cores with the default kernel (bench/RESULTS.md):
+// 1.06-1.79x on the diffuse and ao rays of every benchmark tree, 0.88-1.17x on primary rays.
+// Trees whose leaves share references get none (kdbuild's never do). The hits are the same
+// either way.
+enum class LeafBlocksMode { kBySize, kOff, kOn };
+inline constexpr size_t kLeafBlocksMaxBytes = size_t(256) << 20;
+
+// No blocks for KERNEL = kScalar (or kAuto resolving to it): the scalar kernel does not read them.
+CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAuto,
+                         LeafBlocksMode blocks = LeafBlocksMode::kBySize);
+
+// Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores. KERNEL should
+// be the one TREE was prepared for (a tree prepared for the scalar kernel traces without blocks).
+void trace_cpu(const CpuTree& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
+               int threads, CpuKernel kernel = CpuKernel::kAuto);
+// The same for a one-off trace: prepares TREE first.
 void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
                int threads, CpuKernel kernel = CpuKernel::kAuto);
 

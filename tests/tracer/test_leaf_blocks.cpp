@@ -1,0 +1,79 @@
+// The AVX-512 kernel's leaf blocks (tracer/cpu/leaf_blocks.h): the transposed copy holds each
+// leaf's records bit for bit where the kernel reads them, and a tree whose leaves share
+// references gets no blocks and still traces right. (That the kernel's hits on blocks equal the
+// scalar core's is checked by every reference test, tests/tracer/trace_helpers.h, and by
+// test_avx512_lanes.cpp.)
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <vector>
+
+#include "builder/build.h"
+#include "test_meshes.h"
+#include "test_rays.h"
+#include "trace_helpers.h"
+
+using namespace kdt;
+using namespace kdt::test;
+
+TEST_CASE("leaf blocks hold every leaf's records, field-major at the references' positions", "[tracer][leaf_blocks]") {
+  const auto soup = builder::load_mesh(mesh_path("spot.ply"));
+  const auto tree = builder::build_tree(soup, {});
+  const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+  REQUIRE(tracer::leaves_disjoint(ref));
+  const tracer::LeafBlocks blocks = tracer::make_leaf_blocks(ref);
+  CHECK(blocks.floats * sizeof(float) == tracer::leaf_block_bytes(ref));
+  size_t checked = 0;
+  for (const format::Node& node : tree.nodes) {
+    if (!node.is_leaf()) continue;
+    const uint32_t n = node.ref_count();
+    for (uint32_t i = 0; i < n; ++i) {
+      float record[tracer::kRecordFloats];
+      std::memcpy(record, &tree.triangles[tree.leaf_refs[node.first_ref + i]], sizeof(record));
+      for (uint32_t j = 0; j < uint32_t(tracer::kRecordFloats); ++j) {
+        const float stored = blocks.fields[size_t(node.first_ref) * tracer::kRecordFloats + j * n + i];
+        if (std::memcmp(&stored, &record[j], sizeof(float)) != 0) FAIL("leaf at " << node.first_ref << ", record " << i << ", float " << j);
+        ++checked;
+      }
+    }
+  }
+  CHECK(checked == size_t(tree.leaf_refs.size()) * tracer::kRecordFloats);
+}
+
+TEST_CASE("a tree whose leaves share references gets no leaf blocks and traces as the scalar core", "[tracer][leaf_blocks]") {
+  const auto soup = builder::load_mesh(mesh_path("bunny_res4.ply"));
+  auto tree = builder::build_tree(soup, {});
+  // Point every empty leaf at the references of the first non-empty one: legal in the format
+  // (the ranges are in bounds), and the triangles are then merely tested in more cells.
+  const format::Node* donor = nullptr;
+  for (const auto& node : tree.nodes)
+    if (node.is_leaf() && node.ref_count() > 0) {
+      donor = &node;
+      break;
+    }
+  REQUIRE(donor != nullptr);
+  const format::Node shared = *donor;
+  size_t changed = 0;
+  for (auto& node : tree.nodes)
+    if (node.is_leaf() && node.ref_count() == 0) node = shared, ++changed;
+  REQUIRE(changed > 0);
+  const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+  CHECK_FALSE(tracer::leaves_disjoint(ref));
+  CHECK_FALSE(tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOn).blocked);
+  if (!tracer::avx512_kernel_available()) return;
+  CHECK_FALSE(tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kAvx512, tracer::LeafBlocksMode::kOn).blocked);
+  trace(tree, rays_from_outside(tree.scene, 5000, 51));  // requires the wide kernel's hits to be the scalar core's
+  trace(tree, rays_from_inside(tree.scene, 5000, 52), tracer::Query::kAny);
+}
+
+TEST_CASE("leaf blocks are built by size unless asked for or refused", "[tracer][leaf_blocks]") {
+  if (!tracer::avx512_kernel_available()) return;  // without the wide kernel there are never blocks
+  const auto soup = builder::load_mesh(mesh_path("bunny_res4.ply"));
+  const auto tree = builder::build_tree(soup, {});
+  const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+  REQUIRE(tracer::leaf_block_bytes(ref) <= tracer::kLeafBlocksMaxBytes);
+  CHECK(tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kAvx512, tracer::LeafBlocksMode::kBySize).blocked);
+  CHECK(tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kAdaptive, tracer::LeafBlocksMode::kBySize).blocked);
+  CHECK_FALSE(tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kAvx512, tracer::LeafBlocksMode::kOff).blocked);
+  CHECK_FALSE(tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOn).blocked);
+}

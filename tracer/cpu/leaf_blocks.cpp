@@ -1,0 +1,74 @@
+#include "tracer/cpu/leaf_blocks.h"
+
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <thread>
+#include <vector>
+
+namespace kdt::tracer {
+
+namespace {
+constexpr size_t kHugePage = size_t(2) << 20;
+}  // namespace
+
+void LeafBlocks::Free::operator()(float* p) const { std::free(p); }
+
+size_t leaf_block_bytes(const TreeRef& tree) { return size_t(tree.ref_count) * kRecordFloats * sizeof(float); }
+
+bool leaves_disjoint(const TreeRef& tree) {
+  std::vector<bool> used(tree.ref_count, false);
+  for (uint32_t i = 0; i < tree.node_count; ++i) {
+    const format::Node node = tree.nodes[i];
+    if (!node.is_leaf()) continue;
+    for (uint32_t r = node.first_ref; r < node.first_ref + node.ref_count(); ++r) {
+      if (used[r]) return false;
+      used[r] = true;
+    }
+  }
+  return true;
+}
+
+LeafBlocks make_leaf_blocks(const TreeRef& tree) {
+  static_assert(sizeof(format::TriangleRecord) == kRecordFloats * sizeof(float));
+  LeafBlocks out;
+  // Not zeroed (that cost as much as the copy): every position of a leaf's range is written, and
+  // the kernel's masked loads read no other. 8 floats of slack keep the last leaf's 8-wide
+  // masked loads inside the allocation.
+  // On 2 MB pages where the system allows (madvise): the first touch of 4 KB pages was most of
+  // the time (the dragon's 151 MB: 38,000 page faults, slow in a VM).
+  out.floats = size_t(tree.ref_count) * kRecordFloats;
+  const size_t bytes = ((out.floats + 8) * sizeof(float) + kHugePage - 1) / kHugePage * kHugePage;
+  out.fields.reset(static_cast<float*>(std::aligned_alloc(kHugePage, bytes)));
+  if (!out.fields) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  madvise(out.fields.get(), bytes, MADV_HUGEPAGE);  // a hint: without it, 4 KB pages
+#endif
+  // Leaves write disjoint ranges, so threads can take node ranges of their own: the copy waits
+  // on the records' cache misses (0.7 s for the dragon on one thread).
+  auto fill = [&](uint32_t begin, uint32_t end) {
+    for (uint32_t i = begin; i < end; ++i) {
+      const format::Node node = tree.nodes[i];
+      if (!node.is_leaf()) continue;
+      const uint32_t n = node.ref_count();
+      float* block = out.fields.get() + size_t(node.first_ref) * kRecordFloats;
+      for (uint32_t r = 0; r < n; ++r) {
+        float record[kRecordFloats];
+        std::memcpy(record, &tree.triangles[tree.leaf_refs[node.first_ref + r]], sizeof(record));
+        for (uint32_t j = 0; j < kRecordFloats; ++j) block[size_t(j) * n + r] = record[j];
+      }
+    }
+  };
+  const uint32_t threads = std::clamp(std::thread::hardware_concurrency(), 1u, std::max(tree.node_count / 65536, 1u));
+  std::vector<std::thread> pool;
+  for (uint32_t t = 1; t < threads; ++t)
+    pool.emplace_back(fill, uint32_t(uint64_t(tree.node_count) * t / threads), uint32_t(uint64_t(tree.node_count) * (t + 1) / threads));
+  fill(0, uint32_t(uint64_t(tree.node_count) / threads));
+  for (auto& th : pool) th.join();
+  return out;
+}
+
+}  // namespace kdt::tracer

@@ -1,0 +1,44 @@
+// The AVX-512 kernel's copy of a tree's leaves: each leaf's triangle records transposed into one
+// field-major block (structure of arrays), so that one lane's ray takes the Plücker test against
+// up to 8 of the leaf's triangles in one 8-wide step, instead of one scalar test per triangle with
+// a mispredicted branch each, and reads them without going through the reference list. Built in
+// memory from the mapped sections; the file does not change.
+//
+// Why: where rays pass, the non-empty leaves of the default trees hold 3.5-4 references
+// (bunny_res4 and teapot diffuse rays: 1.65 and 1.6 such leaves, 5.7 and 6.8 tests per ray), and
+// the scalar leaf code was the largest cost there (bench/RESULTS.md, 2026-12-16).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "tracer/core/tree_ref.h"
+
+namespace kdt::tracer {
+
+inline constexpr int kRecordFloats = 24;  // format::TriangleRecord: three edge lines of 6, v0, normal
+
+// The leaf with references [first, first + n) has its block at fields[24 * first]: float j of its
+// i-th record at fields[24 * first + j * n + i]. As many floats as the tree has references (96
+// bytes per reference), laid out by reference position; hence leaves must not share references.
+struct LeafBlocks {
+  struct Free {
+    void operator()(float* p) const;
+  };
+  std::unique_ptr<float[], Free> fields;  // FLOATS entries, plus 8 of slack for the last 8-wide loads
+  size_t floats = 0;
+};
+
+// Bytes the blocks of TREE take.
+size_t leaf_block_bytes(const TreeRef& tree);
+
+// True when no two leaves of TREE share a reference position (kdbuild's trees never do); only
+// then can it have blocks.
+bool leaves_disjoint(const TreeRef& tree);
+
+// The blocks of TREE, whose sections must have been validated (format reader) and whose leaves
+// must be disjoint.
+LeafBlocks make_leaf_blocks(const TreeRef& tree);
+
+}  // namespace kdt::tracer
