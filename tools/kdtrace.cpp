@@ -1,6 +1,6 @@
 // kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
 //   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
-//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|adaptive] [--leaf-blocks auto|on|off]
+//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|avx2x8|adaptive] [--leaf-blocks auto|on|off] [--node-order file|lines]
 //           [--occlusion] [--repeat N] [--stream]
 //   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
 // Prints a human summary and one machine-readable line starting with "kdtrace_result".
@@ -41,6 +41,7 @@ struct Options {
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
   CpuKernel cpu_kernel = CpuKernel::kAuto;
   LeafBlocksMode leaf_blocks = LeafBlocksMode::kBySize;
+  NodeOrder node_order = NodeOrder::kFile;
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -83,7 +84,7 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
   const double t0 = now_ms();
-  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks);  // like a GPU upload: not timed
+  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, opt.node_order);  // like a GPU upload: not timed
   const double prepare_ms = now_ms() - t0;
   r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel); });
   r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel) +
@@ -107,13 +108,25 @@ GpuTiming median_gpu_timing(int repeat, const std::function<void(GpuTiming&)>& t
   return m;
 }
 
+// The GPU's options for OPT: with --node-order lines, the nodes are uploaded in cache-line
+// treelets (LINES holds them until the upload).
+GpuTracerOptions gpu_options(const format::TreeView& tree, const Options& opt, NodeLines& lines) {
+  GpuTracerOptions o;
+  if (opt.node_order == NodeOrder::kLines) {
+    lines = make_node_lines(ref_of(tree));
+    o.nodes = std::span<const format::Node>(lines.nodes.get(), lines.count);
+  }
+  return o;
+}
+
 Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std::span<Hit> hits,
                     Query query, const Options& opt, int gpu_count) {
   const std::vector<int> devices = parse_device_list(opt.devices, gpu_count);
   Timed r;
   if (devices.size() == 1) {
     const double t0 = now_ms();
-    GpuTracer gpu(devices[0], tree);
+    NodeLines lines;
+    GpuTracer gpu(devices[0], tree, gpu_options(tree, opt, lines));
     const double tree_upload_ms = now_ms() - t0;
     r.device = gpu.info().name;
     // Streaming: rays through pinned staging buffers in batches, two in flight, copies
@@ -211,7 +224,8 @@ void print_result(const Timed& t, size_t rays, size_t hit_count, Query query, in
 // The camera mode on one GPU: primary rays generated on the device (no ray upload at all).
 Timed trace_camera_on_gpu(const format::TreeView& tree, const Camera& cam, std::span<Hit> hits,
                           const Options& opt, int device) {
-  GpuTracer gpu(device, tree);
+  NodeLines lines;
+  GpuTracer gpu(device, tree, gpu_options(tree, opt, lines));
   const PinholeCamera pinhole = make_pinhole(cam);
   Timed r;
   r.device = gpu.info().name;
@@ -303,19 +317,25 @@ int main(int argc, char** argv) {
   app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
   std::map<std::string, CpuKernel> cpu_kernels;
-  for (const CpuKernel k : {CpuKernel::kAuto, CpuKernel::kScalar, CpuKernel::kAvx512, CpuKernel::kAdaptive})
+  for (const CpuKernel k : {CpuKernel::kAuto, CpuKernel::kScalar, CpuKernel::kAvx512, CpuKernel::kAvx2, CpuKernel::kAdaptive})
     cpu_kernels[cpu_kernel_name(k)] = k;
   std::string cpu_kernel = "auto";
   app.add_option("--cpu-kernel", cpu_kernel,
-                 "CPU: scalar (one ray at a time), avx512x16 (rays in AVX-512 lanes), adaptive (each thread "
-                 "switches to whichever of the two is faster on the rays at hand) or auto (adaptive with "
-                 "AVX-512, else scalar); the hits are the same")
+                 "CPU: scalar (one ray at a time), avx512x16 or avx2x8 (rays in AVX-512 or AVX2 lanes), adaptive "
+                 "(each thread switches between the scalar and the widest lane kernel, to whichever is faster "
+                 "on the rays at hand) or auto (adaptive with AVX-512 or AVX2, else scalar); the hits are the same")
       ->check(CLI::IsMember(cpu_kernels));
+  const std::map<std::string, NodeOrder> node_orders = {{"file", NodeOrder::kFile}, {"lines", NodeOrder::kLines}};
+  std::string node_order = "file";
+  app.add_option("--node-order", node_order,
+                 "file (the file's breadth-first order) or lines (a copy in cache-line treelets, built "
+                 "before tracing: a third more node memory, fewer cache misses); the hits are the same")
+      ->check(CLI::IsMember(node_orders));
   const std::map<std::string, LeafBlocksMode> leaf_block_modes = {
       {"auto", LeafBlocksMode::kBySize}, {"on", LeafBlocksMode::kOn}, {"off", LeafBlocksMode::kOff}};
   std::string leaf_blocks = "auto";
   app.add_option("--leaf-blocks", leaf_blocks,
-                 "CPU, AVX-512 kernel: test leaves 8 triangles at a time on a transposed copy of the leaves "
+                 "CPU, lane kernels: test leaves 8 triangles at a time on a transposed copy of the leaves "
                  "(96 bytes per reference, built once before tracing); auto: when that copy takes at most " +
                      std::to_string(kLeafBlocksMaxBytes >> 20) + " MiB; the hits are the same")
       ->check(CLI::IsMember(leaf_block_modes));
@@ -337,6 +357,7 @@ int main(int argc, char** argv) {
   }
   opt.cpu_kernel = cpu_kernels.at(cpu_kernel);
   opt.leaf_blocks = leaf_block_modes.at(leaf_blocks);
+  opt.node_order = node_orders.at(node_order);
   if (opt.rays.empty() && opt.png.empty()) {
     std::fprintf(stderr, "kdtrace: error: give --rays IN --hits OUT, or --png OUT\n");
     return 1;

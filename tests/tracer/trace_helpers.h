@@ -9,6 +9,7 @@
 #include "format/kdt_file.h"
 #include "reference.h"
 #include "tracer/camera.h"
+#include "tracer/cpu/avx2_tracer.h"
 #include "tracer/cpu/avx512_tracer.h"
 #include "tracer/cpu/cpu_tracer.h"
 
@@ -27,22 +28,31 @@ inline size_t differing_hits(const std::vector<tracer::Hit>& a, const std::vecto
   return n;
 }
 
-// The core one ray at a time (the logic the GPU kernel runs). Where the CPU has AVX-512, the
-// 16-lane kernel traces the same rays too, with and without leaf blocks, and must give the same
-// bits, so that every test through here checks both CPU kernels and both of the wide one's leaf tests.
+// The core one ray at a time (the logic the GPU kernel runs). The same rays are traced again on
+// the nodes in cache-line treelets (tracer/node_lines.h), and by each wide kernel this CPU has
+// (AVX-512, AVX2), with leaf blocks on the treelets and without blocks on the file's order; every
+// run must give the same bits, so that every test through here checks every CPU kernel, both
+// leaf tests of the wide ones, and both node orders.
 inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::vector<tracer::Ray>& rays,
                                       tracer::Query query = tracer::Query::kClosest) {
   std::vector<tracer::Hit> hits(rays.size());
   const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
   tracer::trace_cpu(ref, rays, hits, query, 0, tracer::CpuKernel::kScalar);
-  if (tracer::avx512_kernel_available()) {
-    for (const auto blocks : {tracer::LeafBlocksMode::kOn, tracer::LeafBlocksMode::kOff}) {  // both leaf tests
-      const auto prepared = tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kAvx512, blocks);
-      std::vector<tracer::Hit> wide(rays.size());
-      tracer::trace_cpu(prepared, rays, wide, query, 0, tracer::CpuKernel::kAvx512);
-      INFO("rays where the AVX-512 kernel differs from the scalar core, leaf blocks " << (prepared.blocked ? "on" : "off"));
-      REQUIRE(differing_hits(hits, wide) == 0);
-    }
+  auto check = [&](tracer::CpuKernel kernel, tracer::LeafBlocksMode blocks, tracer::NodeOrder order) {
+    const auto prepared = tracer::prepare_cpu_tree(ref, kernel, blocks, order);
+    std::vector<tracer::Hit> again(rays.size());
+    tracer::trace_cpu(prepared, rays, again, query, 0, kernel);
+    INFO("rays where the " << tracer::cpu_kernel_name(kernel) << " kernel differs from the scalar core, leaf blocks "
+                           << (prepared.blocked ? "on" : "off") << ", node order "
+                           << (order == tracer::NodeOrder::kLines ? "lines" : "file"));
+    REQUIRE(differing_hits(hits, again) == 0);
+  };
+  check(tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOff, tracer::NodeOrder::kLines);
+  for (const auto kernel : {tracer::CpuKernel::kAvx512, tracer::CpuKernel::kAvx2}) {
+    if (kernel == tracer::CpuKernel::kAvx512 ? !tracer::avx512_kernel_available() : !tracer::avx2_kernel_available())
+      continue;
+    check(kernel, tracer::LeafBlocksMode::kOn, tracer::NodeOrder::kLines);
+    check(kernel, tracer::LeafBlocksMode::kOff, tracer::NodeOrder::kFile);
   }
   return hits;
 }

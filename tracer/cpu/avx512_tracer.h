@@ -18,16 +18,12 @@
 #include "tracer/core/ray.h"
 #include "tracer/core/tree_ref.h"
 #include "tracer/cpu/leaf_blocks.h"
+#include "tracer/cpu/leaf_wait.h"
 
 namespace kdt::tracer {
 
 // True when this CPU runs the wide kernel (AVX-512 F, DQ, BW, VL) and it was compiled in.
 bool avx512_kernel_available();
-
-// Whether a lane at a non-empty leaf waits two rounds for the leaf's memory (prefetched) while the
-// other lanes step on: pays off only for trees far larger than the last-level cache, so by default
-// it is chosen from the tree's leaf data size (avx512_tracer.cpp). The hits are the same either way.
-enum class LeafWait { kBySize, kOff, kOn };
 
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx512_kernel_available().
 // BLOCKS (optional, from make_leaf_blocks(TREE)): leaves are tested 8 triangles at a time.

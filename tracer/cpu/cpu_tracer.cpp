@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tracer/core/trace.h"
+#include "tracer/cpu/avx2_tracer.h"
 #include "tracer/cpu/avx512_tracer.h"
 
 namespace kdt::tracer {
@@ -43,6 +44,8 @@ void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit
                CpuKernel kernel) {
   const TreeRef& tree = prepared.ref;
   const LeafBlocks* blocks = prepared.blocked ? &prepared.blocks : nullptr;
+  // The wide kernel: AVX-512 unless asked for AVX2 or the CPU has only that.
+  const auto wide_range = kernel == CpuKernel::kAvx2 || !avx512_kernel_available() ? trace_range_avx2 : trace_range_avx512;
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
     std::atomic<size_t> next{0};
@@ -51,7 +54,7 @@ void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit
       bool confirming = false;                   // the last probe favoured the other kernel
       auto run = [&](bool use_wide, size_t begin, size_t count) {
         if (use_wide) {
-          trace_range_avx512(tree, rays.data() + begin, hits.data() + begin, count, Q, LeafWait::kBySize, blocks);
+          wide_range(tree, rays.data() + begin, hits.data() + begin, count, Q, LeafWait::kBySize, blocks);
         } else {
           trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
         }
@@ -94,9 +97,12 @@ void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit
 }  // namespace
 
 CpuKernel resolve_cpu_kernel(CpuKernel kernel) {
-  static const bool wide = avx512_kernel_available();  // the CPU does not change
-  if (kernel == CpuKernel::kAvx512 && !wide)
+  static const bool avx512 = avx512_kernel_available(), avx2 = avx2_kernel_available();  // the CPU does not change
+  const bool wide = avx512 || avx2;
+  if (kernel == CpuKernel::kAvx512 && !avx512)
     throw std::runtime_error("the avx512x16 CPU kernel needs AVX-512 (F, DQ, BW, VL), which this CPU lacks");
+  if (kernel == CpuKernel::kAvx2 && !avx2)
+    throw std::runtime_error("the avx2x8 CPU kernel needs AVX2, which this CPU lacks");
   if (kernel == CpuKernel::kAdaptive && !wide) return CpuKernel::kScalar;  // nothing to choose from
   if (kernel == CpuKernel::kAuto) return wide ? CpuKernel::kAdaptive : CpuKernel::kScalar;
   return kernel;
@@ -106,14 +112,20 @@ const char* cpu_kernel_name(CpuKernel kernel) {
   switch (kernel) {
     case CpuKernel::kScalar: return "scalar";
     case CpuKernel::kAvx512: return "avx512x16";
+    case CpuKernel::kAvx2: return "avx2x8";
     case CpuKernel::kAdaptive: return "adaptive";
     default: return "auto";
   }
 }
 
-CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode blocks) {
+CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode blocks, NodeOrder order) {
   CpuTree prepared;
   prepared.ref = tree;
+  if (order == NodeOrder::kLines) {
+    prepared.lines = make_node_lines(tree);
+    prepared.ref.nodes = prepared.lines.nodes.get();
+    prepared.ref.node_count = uint32_t(prepared.lines.count);
+  }
   if (resolve_cpu_kernel(kernel) == CpuKernel::kScalar) return prepared;  // only the wide kernel reads blocks
   prepared.blocked = (blocks == LeafBlocksMode::kOn ||
                       (blocks == LeafBlocksMode::kBySize && leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&

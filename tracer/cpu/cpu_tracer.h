@@ -9,6 +9,7 @@
 #include "tracer/core/ray.h"
 #include "tracer/core/tree_ref.h"
 #include "tracer/cpu/leaf_blocks.h"
+#include "tracer/node_lines.h"
 
 namespace kdt::tracer {
 
@@ -23,12 +24,15 @@ int hardware_threads();
 // the wide kernel and every so often times a few rays on the other one, switching to whichever
 // is faster on the rays at hand (the scalar kernel wins on coherent rays in small or indoor
 // scenes, where its branches predict well; the wide one on incoherent rays and large trees).
-// The hits do not depend on the choice. Auto: adaptive where the CPU has AVX-512, else scalar.
-enum class CpuKernel { kAuto, kScalar, kAvx512, kAdaptive };
+// The hits do not depend on the choice. Auto: adaptive where the CPU has AVX-512 or AVX2, else
+// scalar.
+// Without AVX-512, the wide kernel is the AVX2 one (tracer/cpu/avx2_tracer.h: 8 lanes a group).
+enum class CpuKernel { kAuto, kScalar, kAvx512, kAvx2, kAdaptive };
 
-// The kernel AUTO resolves to on this CPU; throws std::runtime_error for kAvx512 without AVX-512.
+// The kernel AUTO resolves to on this CPU; throws std::runtime_error for kAvx512 or kAvx2 on a CPU
+// without that instruction set.
 CpuKernel resolve_cpu_kernel(CpuKernel kernel);
-const char* cpu_kernel_name(CpuKernel kernel);  // "scalar", "avx512x16", "adaptive" (or "auto")
+const char* cpu_kernel_name(CpuKernel kernel);  // "scalar", "avx512x16", "avx2x8", "adaptive" (or "auto")
 
 // A tree made ready for trace_cpu: the core's view, plus the leaves as 8-wide blocks for the
 // AVX-512 kernel (tracer/cpu/leaf_blocks.h). Prepare once, trace many times: the blocks of a large
@@ -37,6 +41,7 @@ struct CpuTree {
   TreeRef ref;
   LeafBlocks blocks;
   bool blocked = false;  // blocks built: the wide kernel tests leaves on them
+  NodeLines lines;       // NodeOrder::kLines: ref.nodes points into it
 };
 
 // Whether the wide kernel gets leaf blocks. By size: only when they take at most
@@ -49,8 +54,9 @@ enum class LeafBlocksMode { kBySize, kOff, kOn };
 inline constexpr size_t kLeafBlocksMaxBytes = size_t(256) << 20;
 
 // No blocks for KERNEL = kScalar (or kAuto resolving to it): the scalar kernel does not read them.
+// ORDER kLines: the kernels read the nodes in cache-line treelets (tracer/node_lines.h).
 CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAuto,
-                         LeafBlocksMode blocks = LeafBlocksMode::kBySize);
+                         LeafBlocksMode blocks = LeafBlocksMode::kBySize, NodeOrder order = NodeOrder::kFile);
 
 // Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores. KERNEL should
 // be the one TREE was prepared for (a tree prepared for the scalar kernel traces without blocks).

@@ -172,7 +172,7 @@ GpuTracer::GpuTracer(int device, const format::TreeView& tree, GpuTracerOptions 
   m.info = GpuInfo{device, prop.name, prop.totalGlobalMem, prop.multiProcessorCount, prop.major,
                    prop.minor};
 
-  m.nodes = upload_section(tree.nodes, "the tree's nodes", device);
+  m.nodes = upload_section(options.nodes.empty() ? tree.nodes : options.nodes, "the tree's nodes", device);
   m.leaf_refs = upload_section(tree.leaf_refs, "the tree's leaf references", device);
   m.triangles = upload_section(tree.triangles, "the tree's triangle records", device);
   m.face_ids = upload_section(tree.face_ids, "the tree's face ids", device);

@@ -1,0 +1,84 @@
+#include "tracer/node_lines.h"
+
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+namespace kdt::tracer {
+
+void NodeLines::Free::operator()(format::Node* p) const { std::free(p); }
+
+namespace {
+
+constexpr uint32_t kLineNodes = 64 / sizeof(format::Node);  // 8: four sibling pairs
+constexpr uint32_t kNone = ~0u;
+
+}  // namespace
+
+NodeLines make_node_lines(const TreeRef& tree) {
+  static_assert(64 % sizeof(format::Node) == 0);
+  const format::Node* in = tree.nodes;
+  const uint32_t n = tree.node_count;
+  // Placement: new_index[old]. Sibling pairs are placed as units, at even positions; the root
+  // takes slot 0 of the first line and leaves slot 1 empty.
+  std::vector<uint32_t> new_index(n, kNone);
+  std::vector<uint32_t> order;  // old index at each new position (kNone: empty slot)
+  order.reserve(size_t(n) + n / 2 + kLineNodes);
+  order.push_back(0);
+  order.push_back(kNone);
+  new_index[0] = 0;
+  // Pairs that start a line of their own, depth-first (a subtree's lines lie together); each line
+  // is filled breadth-first from its first pair, and the pairs that do not fit start lines later.
+  std::vector<uint32_t> line_starts;
+  std::vector<uint32_t> in_line;  // breadth-first queue of the line being filled
+  auto children_of = [&](uint32_t pair, std::vector<uint32_t>& to) {  // the inner nodes' child pairs
+    for (uint32_t c = pair; c < pair + 2; ++c)
+      if (!in[c].is_leaf()) to.push_back(in[c].first_child());
+  };
+  auto place = [&](uint32_t pair) {
+    new_index[pair] = uint32_t(order.size());
+    new_index[pair + 1] = uint32_t(order.size() + 1);
+    order.push_back(pair);
+    order.push_back(pair + 1);
+  };
+  auto fill_line = [&](uint32_t first_pair) {  // from a line's start (or the root line's slot 2)
+    in_line.assign(1, first_pair);
+    size_t head = 0;
+    std::vector<uint32_t> overflow;
+    while (head < in_line.size()) {
+      const uint32_t pair = in_line[head++];
+      if (order.size() % kLineNodes == 0 && head > 1) {  // the line is full
+        overflow.push_back(pair);
+        continue;
+      }
+      place(pair);
+      children_of(pair, in_line);
+    }
+    for (auto it = overflow.rbegin(); it != overflow.rend(); ++it) line_starts.push_back(*it);
+  };
+  if (!in[0].is_leaf()) fill_line(in[0].first_child());
+  while (!line_starts.empty()) {
+    const uint32_t pair = line_starts.back();
+    line_starts.pop_back();
+    while (order.size() % kLineNodes != 0) order.push_back(kNone);
+    fill_line(pair);
+  }
+  while (order.size() % kLineNodes != 0) order.push_back(kNone);
+
+  NodeLines out;
+  out.count = order.size();
+  void* memory = std::aligned_alloc(64, out.count * sizeof(format::Node));
+  if (!memory) throw std::bad_alloc();
+  out.nodes.reset(static_cast<format::Node*>(memory));
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (order[i] == kNone) {
+      out.nodes[i] = format::Node::make_leaf(0, 0);
+      continue;
+    }
+    const format::Node node = in[order[i]];
+    out.nodes[i] = node.is_leaf() ? node : format::Node::make_inner(node.axis(), node.split, new_index[node.first_child()]);
+  }
+  return out;
+}
+
+}  // namespace kdt::tracer

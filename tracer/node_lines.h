@@ -1,0 +1,36 @@
+// A copy of a tree's nodes in cache-line treelets, for either back end: the same nodes, renumbered
+// so that each 64-byte line holds a sibling pair and, breadth-first below it, up to three more
+// pairs of its subtree, instead of the file's breadth-first order, in which a ray going down
+// reads one new line per level once it is past the top levels. The traversal core reads it
+// unchanged: any order works whose sibling pairs are adjacent, with the root at 0
+// (spec/FORMAT.md). Built in memory; the file does not change, nor do leaves (their references
+// and triangles stay put).
+//
+// Why: once a tree outgrows the caches, most node visits deep in the tree wait on memory, and a
+// line that serves two or three levels of a ray's descent instead of one saves some of those
+// waits. It costs about a third more node memory (lines a subtree does not fill stay partly empty).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include "format/layout.h"
+#include "tracer/core/tree_ref.h"
+
+namespace kdt::tracer {
+
+// Which node order a back end traces with (the hits are the same either way).
+enum class NodeOrder { kFile, kLines };
+
+struct NodeLines {
+  struct Free {
+    void operator()(format::Node* p) const;
+  };
+  std::unique_ptr<format::Node[], Free> nodes;  // 64-byte aligned; unused slots are empty leaves
+  size_t count = 0;
+};
+
+// TREE's nodes in cache-line treelets. TREE must have been validated (format reader).
+NodeLines make_node_lines(const TreeRef& tree);
+
+}  // namespace kdt::tracer
