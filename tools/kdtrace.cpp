@@ -1,7 +1,7 @@
 // kdtrace: trace rays through a .kdt tree on the GPU (default when one is present) or the CPU.
 //   kdtrace scene.kdt --rays in.rays --hits out.hits [--device gpu|cpu|auto] [--devices all|0,1]
-//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|avx2x8|adaptive] [--leaf-blocks auto|on|off] [--node-order file|lines]
-//           [--occlusion] [--repeat N] [--stream]
+//           [--threads N] [--cpu-kernel auto|scalar|avx512x16|avx2x8|adaptive] [--leaf-blocks auto|on|off]
+//           [--node-order auto|file|lines] [--occlusion] [--repeat N] [--stream]
 //   kdtrace scene.kdt --png out.png [--width W --height H --camera ex,ey,ez,lx,ly,lz --fov DEG]
 // Prints a human summary and one machine-readable line starting with "kdtrace_result".
 #include <algorithm>
@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -41,7 +42,7 @@ struct Options {
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
   CpuKernel cpu_kernel = CpuKernel::kAuto;
   LeafBlocksMode leaf_blocks = LeafBlocksMode::kBySize;
-  NodeOrder node_order = NodeOrder::kFile;
+  std::optional<NodeOrder> node_order;  // unset: each back end's default (see --node-order)
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -84,7 +85,7 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
   const double t0 = now_ms();
-  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, opt.node_order);  // like a GPU upload: not timed
+  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, opt.node_order.value_or(NodeOrder::kLines));  // like a GPU upload: not timed
   const double prepare_ms = now_ms() - t0;
   r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel); });
   r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel) +
@@ -112,7 +113,7 @@ GpuTiming median_gpu_timing(int repeat, const std::function<void(GpuTiming&)>& t
 // treelets (LINES holds them until the upload).
 GpuTracerOptions gpu_options(const format::TreeView& tree, const Options& opt, NodeLines& lines) {
   GpuTracerOptions o;
-  if (opt.node_order == NodeOrder::kLines) {
+  if (opt.node_order.value_or(NodeOrder::kFile) == NodeOrder::kLines) {
     lines = make_node_lines(ref_of(tree));
     o.nodes = std::span<const format::Node>(lines.nodes.get(), lines.count);
   }
@@ -325,11 +326,13 @@ int main(int argc, char** argv) {
                  "(each thread switches between the scalar and the widest lane kernel, to whichever is faster "
                  "on the rays at hand) or auto (adaptive with AVX-512 or AVX2, else scalar); the hits are the same")
       ->check(CLI::IsMember(cpu_kernels));
-  const std::map<std::string, NodeOrder> node_orders = {{"file", NodeOrder::kFile}, {"lines", NodeOrder::kLines}};
-  std::string node_order = "file";
+  const std::map<std::string, std::optional<NodeOrder>> node_orders = {
+      {"auto", std::nullopt}, {"file", NodeOrder::kFile}, {"lines", NodeOrder::kLines}};
+  std::string node_order = "auto";
   app.add_option("--node-order", node_order,
                  "file (the file's breadth-first order) or lines (a copy in cache-line treelets, built "
-                 "before tracing: a third more node memory, fewer cache misses); the hits are the same")
+                 "before tracing: a third more node memory, fewer cache misses); auto: lines on the CPU, "
+                 "file on the GPU; the hits are the same")
       ->check(CLI::IsMember(node_orders));
   const std::map<std::string, LeafBlocksMode> leaf_block_modes = {
       {"auto", LeafBlocksMode::kBySize}, {"on", LeafBlocksMode::kOn}, {"off", LeafBlocksMode::kOff}};

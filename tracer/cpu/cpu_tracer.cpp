@@ -126,9 +126,11 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode b
     prepared.ref.nodes = prepared.lines.nodes.get();
     prepared.ref.node_count = uint32_t(prepared.lines.count);
   }
-  if (resolve_cpu_kernel(kernel) == CpuKernel::kScalar) return prepared;  // only the wide kernel reads blocks
-  prepared.blocked = (blocks == LeafBlocksMode::kOn ||
-                      (blocks == LeafBlocksMode::kBySize && leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&
+  const CpuKernel resolved = resolve_cpu_kernel(kernel);
+  if (resolved == CpuKernel::kScalar) return prepared;  // only the lane kernels read blocks
+  const bool avx512 = resolved == CpuKernel::kAvx512 || (resolved == CpuKernel::kAdaptive && avx512_kernel_available());
+  prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && avx512 &&
+                                                        leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&
                      leaves_disjoint(tree);
   if (prepared.blocked) prepared.blocks = make_leaf_blocks(tree);
   return prepared;

@@ -44,7 +44,8 @@ struct CpuTree {
   NodeLines lines;       // NodeOrder::kLines: ref.nodes points into it
 };
 
-// Whether the wide kernel gets leaf blocks. By size: only when they take at most
+// Whether a lane kernel gets leaf blocks. By size: for the AVX-512 kernel only (the AVX2 one was
+// slower with them on 2 Zen 1 cores, 0.8-1.0x: bench/RESULTS.md), and only when they take at most
 // kLeafBlocksMaxBytes (96 bytes per reference: 0.5 MB for bunny_res4, 151 MB for the dragon, 160 MB
 // for sponza_crytek). Measured on 2 Zen 5 cores with the default kernel (bench/RESULTS.md):
 // 1.06-1.79x on the diffuse and ao rays of every benchmark tree, 0.88-1.17x on primary rays.
@@ -54,9 +55,11 @@ enum class LeafBlocksMode { kBySize, kOff, kOn };
 inline constexpr size_t kLeafBlocksMaxBytes = size_t(256) << 20;
 
 // No blocks for KERNEL = kScalar (or kAuto resolving to it): the scalar kernel does not read them.
-// ORDER kLines: the kernels read the nodes in cache-line treelets (tracer/node_lines.h).
+// ORDER kLines (the default): the kernels read the nodes in cache-line treelets
+// (tracer/node_lines.h): on 2 Zen 1 cores 1.0-1.2x with the scalar kernel, most on the larger
+// trees' incoherent rays; it takes 0.26 s for the dragon's 3.1M nodes (bench/RESULTS.md).
 CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAuto,
-                         LeafBlocksMode blocks = LeafBlocksMode::kBySize, NodeOrder order = NodeOrder::kFile);
+                         LeafBlocksMode blocks = LeafBlocksMode::kBySize, NodeOrder order = NodeOrder::kLines);
 
 // Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores. KERNEL should
 // be the one TREE was prepared for (a tree prepared for the scalar kernel traces without blocks).
