@@ -63,7 +63,7 @@ using Bits = unsigned;  // one bit per lane
 }
 
 // The state of 8 rays, lane-major where the vector step reads it. Value-initialised (all node
-// indices 0), so the unmasked node gathers of idle lanes always read a real node.
+// indices 0), so the node loads of idle lanes always read a real node.
 template <class Q, int kStack>
 struct Lanes {
   alignas(32) float o[3][kLanes];      // PreparedRay::o
@@ -442,20 +442,14 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
   auto fetch = [&](const Lanes<Q, kStack>& lanes) __attribute__((always_inline)) {
     Fetched f;
     f.node = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.node));
-    // Whole 8-byte nodes, 4 lanes per gather; idle lanes read a stale (real) node.
-#if KDT_AVX2_SCALAR_LOADS
+    // Whole 8-byte nodes, by scalar loads: on Zen 1 they beat two 4-qword gathers by 5-18%
+    // (bench/RESULTS.md). Idle lanes read a stale (real) node.
     const int32_t* at = lanes.node;
     auto pair = [&](int k) __attribute__((always_inline)) {
       return _mm_insert_epi64(_mm_cvtsi64_si128(nodes64[at[k]]), nodes64[at[k + 1]], 1);
     };
     const __m256i a = _mm256_permutevar8x32_epi32(_mm256_inserti128_si256(_mm256_castsi128_si256(pair(0)), pair(2), 1), halves);
     const __m256i b = _mm256_permutevar8x32_epi32(_mm256_inserti128_si256(_mm256_castsi128_si256(pair(4)), pair(6), 1), halves);
-#else
-    const __m256i a = _mm256_permutevar8x32_epi32(
-        _mm256_i32gather_epi64(nodes64, _mm256_castsi256_si128(f.node), 8), halves);
-    const __m256i b = _mm256_permutevar8x32_epi32(
-        _mm256_i32gather_epi64(nodes64, _mm256_extracti128_si256(f.node, 1), 8), halves);
-#endif
     f.lo = _mm256_permute2x128_si256(a, b, 0x20);
     f.hi = _mm256_permute2x128_si256(a, b, 0x31);
     return f;
@@ -532,12 +526,13 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
 }  // namespace
 
 #ifndef KDT_AVX2_GROUPS
-#define KDT_AVX2_GROUPS 4
+#define KDT_AVX2_GROUPS 4  // on Zen 1, 3 groups were 0.8-1.05x of 4 (bench/RESULTS.md)
 #endif
 #ifndef KDT_AVX2_WAIT_BYTES_MB
 #define KDT_AVX2_WAIT_BYTES_MB 64
 #endif
-// Leaf data (triangles and references) from which lanes wait for their leaves' memory.
+// Leaf data (triangles and references) from which lanes wait for their leaves' memory (the
+// AVX-512 kernel's threshold, not measured for this one).
 constexpr size_t kWaitForLeavesBytes = size_t(KDT_AVX2_WAIT_BYTES_MB) << 20;
 
 void trace_range_avx2(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
