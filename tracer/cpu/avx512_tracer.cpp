@@ -40,6 +40,10 @@ bool avx512_kernel_available() {
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
+}  // namespace kdt::tracer
+#include "tracer/cpu/lane_common.h"  // here, to be compiled for this region's instruction set
+namespace kdt::tracer {
+
 namespace {
 
 constexpr int kLanes = 16;
@@ -261,18 +265,7 @@ template <class Q>
     hit = _mm256_mask_cmp_ps_mask(hit, t, _mm256_set1_ps(query.tmin), _CMP_GE_OQ);
     hit = _mm256_mask_cmp_ps_mask(hit, t, _mm256_set1_ps(query.tmax), _CMP_LE_OQ);
     if (hit == 0) continue;
-    alignas(32) float t_v[8], s0_v[8], s2_v[8], sum_v[8];
-    _mm256_store_ps(t_v, t);
-    _mm256_store_ps(s0_v, s0);
-    _mm256_store_ps(s2_v, s2);
-    _mm256_store_ps(sum_v, sum);
-    for (unsigned m = hit; m != 0; m &= m - 1) {
-      const int i = __builtin_ctz(m);
-      if (!(t_v[i] >= query.tmin && t_v[i] <= query.tmax)) continue;  // an earlier one came nearer
-      const float inv_sum = 1.0f / sum_v[i];
-      const Candidate c{t_v[i], s2_v[i] * inv_sum, s0_v[i] * inv_sum, tree.leaf_refs[leaf.first_ref + first + uint32_t(i)]};
-      if (query.accept(c)) return true;
-    }
+    if (accept_block_hits(tree, leaf, first, hit, t, s0, s2, sum, query)) return true;
   }
   return false;
 }
@@ -285,17 +278,7 @@ template <class Q, int kStack>
   Q& query = lanes.query_of(k);
   const bool stop = blocks ? test_leaf_blocks(tree, *blocks, leaf, lanes.plucker[k], query)
                            : test_leaf(tree, leaf, lanes.isect_of(k), query);
-  if (stop || query.done_after_leaf(lanes.t1[k])) return false;
-  while (lanes.sp[k] > 0) {
-    const int s = --lanes.sp[k];
-    if (lanes.stack_t0[s][k] <= query.tmax) {
-      lanes.node[k] = lanes.stack_node[s][k];
-      lanes.t0[k] = lanes.stack_t0[s][k];
-      lanes.t1[k] = lanes.stack_t1[s][k];
-      return true;
-    }
-  }
-  return false;
+  return pop_after_leaf(lanes, k, stop, query);
 }
 
 // One inner-node step for the lanes in INNER: traverse_stack's inner loop body, lane-wise.
@@ -446,12 +429,7 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
       // First wait over: the references are in cache; prefetch the triangles they name.
       for (unsigned m = lanes.wait_refs; m != 0; m &= m - 1) {
         const format::Node leaf_node = lanes.waiting_leaf[__builtin_ctz(m)];
-        const uint32_t* refs = tree.leaf_refs + leaf_node.first_ref;
-        for (uint32_t i = 0, n = leaf_node.ref_count(); i < n; ++i) {
-          const auto* t = reinterpret_cast<const char*>(tree.triangles + refs[i]);
-          _mm_prefetch(t, _MM_HINT_T0);
-          _mm_prefetch(t + sizeof(format::TriangleRecord) - 1, _MM_HINT_T0);  // a record spans two lines
-        }
+        prefetch_leaf_triangles(tree, leaf_node);
       }
       lanes.wait_triangles = lanes.wait_refs;
       lanes.wait_refs = 0;
@@ -470,10 +448,7 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
         } else {
           lanes.waiting_leaf[k] = node;
           if (blocks) {  // one wait: the block holds the triangles themselves
-            const auto* block = reinterpret_cast<const char*>(blocks->fields.get() + size_t(node.first_ref) * kRecordFloats);
-            const size_t bytes = size_t(node.ref_count()) * kRecordFloats * sizeof(float);
-            for (size_t at = 0; at < bytes; at += 64) _mm_prefetch(block + at, _MM_HINT_T0);
-            _mm_prefetch(block + bytes - 1, _MM_HINT_T0);
+            prefetch_leaf_block(*blocks, node);
             lanes.wait_triangles = __mmask16(lanes.wait_triangles | (1u << k));
           } else {
             _mm_prefetch(reinterpret_cast<const char*>(tree.leaf_refs + node.first_ref), _MM_HINT_T0);
