@@ -85,11 +85,13 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
   const double t0 = now_ms();
-  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, opt.node_order.value_or(NodeOrder::kLines));  // like a GPU upload: not timed
+  const NodeOrder order = opt.node_order.value_or(NodeOrder::kLines);
+  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, order);  // like a GPU upload: not timed
   const double prepare_ms = now_ms() - t0;
   r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel); });
   r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel) +
-            " leaf_blocks=" + (prepared.blocked ? "1" : "0") + " prepare_ms=" + std::to_string(prepare_ms);
+            " leaf_blocks=" + (prepared.blocked ? "1" : "0") + " node_order=" + node_order_name(order) +
+            " prepare_ms=" + std::to_string(prepare_ms);
   return r;
 }
 
@@ -136,7 +138,8 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       const GpuTiming t = median_gpu_timing(opt.repeat, [&](GpuTiming& run) { gpu.trace(rays, hits, query, &run); });
       r.trace_ms = t.kernel_ms;
       r.upload_ms = t.upload_ms;
-      r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]);
+      r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]) +
+                " node_order=" + node_order_name(opt.node_order.value_or(NodeOrder::kFile));
     };
     if (opt.stream) {
       streamed();
@@ -147,7 +150,8 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       r.trace_ms = s.median_ms;
       r.upload_ms = s.upload_ms;
       std::ostringstream extra;
-      extra << "tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
+      extra << "node_order=" << node_order_name(opt.node_order.value_or(NodeOrder::kFile))
+            << " tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
             << " kernel_min_ms=" << s.min_ms << " kernel_max_ms=" << s.max_ms << " gpu=" << devices[0];
       r.extra = extra.str();
     } catch (const GpuError& e) {

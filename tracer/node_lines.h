@@ -21,6 +21,7 @@ namespace kdt::tracer {
 
 // Which node order a back end traces with (the hits are the same either way).
 enum class NodeOrder { kFile, kLines };
+inline const char* node_order_name(NodeOrder order) { return order == NodeOrder::kLines ? "lines" : "file"; }
 
 struct NodeLines {
   struct Free {

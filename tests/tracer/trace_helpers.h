@@ -44,7 +44,7 @@ inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::v
     tracer::trace_cpu(prepared, rays, again, query, 0, kernel);
     INFO("rays where the " << tracer::cpu_kernel_name(kernel) << " kernel differs from the scalar core, leaf blocks "
                            << (prepared.blocked ? "on" : "off") << ", node order "
-                           << (order == tracer::NodeOrder::kLines ? "lines" : "file"));
+                           << tracer::node_order_name(order));
     REQUIRE(differing_hits(hits, again) == 0);
   };
   check(tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOff, tracer::NodeOrder::kLines);
