@@ -111,11 +111,11 @@ GpuTiming median_gpu_timing(int repeat, const std::function<void(GpuTiming&)>& t
   return m;
 }
 
-// The GPU's options for OPT: with --node-order lines, the nodes are uploaded in cache-line
+// The GPU's options for OPT: unless --node-order file, the nodes are uploaded in cache-line
 // treelets (LINES holds them until the upload).
 GpuTracerOptions gpu_options(const format::TreeView& tree, const Options& opt, NodeLines& lines) {
   GpuTracerOptions o;
-  if (opt.node_order.value_or(NodeOrder::kFile) == NodeOrder::kLines) {
+  if (opt.node_order.value_or(NodeOrder::kLines) == NodeOrder::kLines) {
     lines = make_node_lines(ref_of(tree));
     o.nodes = std::span<const format::Node>(lines.nodes.get(), lines.count);
   }
@@ -139,7 +139,7 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       r.trace_ms = t.kernel_ms;
       r.upload_ms = t.upload_ms;
       r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]) +
-                " node_order=" + node_order_name(opt.node_order.value_or(NodeOrder::kFile));
+                " node_order=" + node_order_name(opt.node_order.value_or(NodeOrder::kLines));
     };
     if (opt.stream) {
       streamed();
@@ -150,7 +150,7 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       r.trace_ms = s.median_ms;
       r.upload_ms = s.upload_ms;
       std::ostringstream extra;
-      extra << "node_order=" << node_order_name(opt.node_order.value_or(NodeOrder::kFile))
+      extra << "node_order=" << node_order_name(opt.node_order.value_or(NodeOrder::kLines))
             << " tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
             << " kernel_min_ms=" << s.min_ms << " kernel_max_ms=" << s.max_ms << " gpu=" << devices[0];
       r.extra = extra.str();
@@ -162,7 +162,7 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
   }
   // Several GPUs: batches handed out dynamically (tracer/dispatch.h); wall time of the whole call.
   const double t0 = now_ms();
-  const auto owned = make_gpu_backends(tree, opt.devices);
+  const auto owned = make_gpu_backends(tree, opt.devices, opt.node_order.value_or(NodeOrder::kLines));
   r.upload_ms = now_ms() - t0;  // the tree, once per GPU
   const auto backends = backend_pointers(owned);
   const size_t batch = default_batch_rays(rays.size(), backends.size());
@@ -335,8 +335,8 @@ int main(int argc, char** argv) {
   std::string node_order = "auto";
   app.add_option("--node-order", node_order,
                  "file (the file's breadth-first order) or lines (a copy in cache-line treelets, built "
-                 "before tracing: a third more node memory, fewer cache misses); auto: lines on the CPU, "
-                 "file on the GPU; the hits are the same")
+                 "before tracing and uploading: a third more node memory, fewer cache misses); auto: lines; "
+                 "the hits are the same")
       ->check(CLI::IsMember(node_orders));
   const std::map<std::string, LeafBlocksMode> leaf_block_modes = {
       {"auto", LeafBlocksMode::kBySize}, {"on", LeafBlocksMode::kOn}, {"off", LeafBlocksMode::kOff}};

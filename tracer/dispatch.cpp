@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "tracer/cpu/cpu_tracer.h"  // ref_of
+
 #if defined(KDT_HAVE_CUDA)
 #include "tracer/cuda/gpu_backend.h"
 #include "tracer/cuda/gpu_tracer.h"
@@ -175,17 +177,24 @@ std::vector<int> parse_device_list(const std::string& spec, int device_count) {
 }
 
 std::vector<std::unique_ptr<TraceBackend>> make_gpu_backends(const format::TreeView& tree,
-                                                            const std::string& devices_spec) {
+                                                            const std::string& devices_spec, NodeOrder order) {
 #if defined(KDT_HAVE_CUDA)
   const std::vector<GpuInfo> gpus = list_gpus();
   if (gpus.empty()) throw std::runtime_error("no CUDA GPU is visible (no driver or no device)");
+  const std::vector<int> devices = parse_device_list(devices_spec, int(gpus.size()));
+  NodeLines lines;  // built once, uploaded to each GPU
+  GpuTracerOptions options;
+  if (order == NodeOrder::kLines) {
+    lines = make_node_lines(ref_of(tree));
+    options.nodes = std::span<const format::Node>(lines.nodes.get(), lines.count);
+  }
   std::vector<std::unique_ptr<TraceBackend>> backends;
-  for (int device : parse_device_list(devices_spec, int(gpus.size())))
-    backends.push_back(std::make_unique<GpuBackend>(device, tree));
+  for (int device : devices) backends.push_back(std::make_unique<GpuBackend>(device, tree, options));
   return backends;
 #else
   (void)tree;
   (void)devices_spec;
+  (void)order;
   throw std::runtime_error("this kdt was built without CUDA: no GPU back end");
 #endif
 }

@@ -12,6 +12,7 @@
 
 #include "format/kdt_file.h"
 #include "tracer/backend.h"
+#include "tracer/node_lines.h"
 
 namespace kdt::tracer {
 
@@ -54,9 +55,11 @@ DispatchReport trace_dispatched(std::span<const Ray> rays, std::span<Hit> hits, 
 std::vector<int> parse_device_list(const std::string& spec, int device_count);
 
 // One GpuBackend per device of SPEC (parse_device_list over the visible GPUs), the tree uploaded
-// once to each. Throws std::runtime_error when the build has no CUDA or no GPU is visible.
+// once to each, its nodes in ORDER (tracer/node_lines.h). Throws std::runtime_error when the
+// build has no CUDA or no GPU is visible.
 std::vector<std::unique_ptr<TraceBackend>> make_gpu_backends(const format::TreeView& tree,
-                                                            const std::string& devices_spec);
+                                                            const std::string& devices_spec,
+                                                            NodeOrder order = NodeOrder::kLines);
 
 // Raw pointers for trace_dispatched.
 std::vector<TraceBackend*> backend_pointers(const std::vector<std::unique_ptr<TraceBackend>>& owned);

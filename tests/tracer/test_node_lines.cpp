@@ -47,24 +47,29 @@ std::vector<LeafKey> leaves_of(const format::Node* nodes, size_t count, size_t& 
   return leaves;
 }
 
-// Mean number of distinct 64-byte lines read on the way from the root to each leaf.
+// Distinct 64-byte lines read on the way from the root to each leaf below node I, summed over
+// the leaves (LINES: those read on the way to I, the deepest last).
+void sum_lines_per_path(const format::Node* nodes, uint32_t i, std::vector<uint32_t>& lines, double& sum,
+                        size_t& paths) {
+  const uint32_t line = i / 8;
+  const bool new_line = std::find(lines.begin(), lines.end(), line) == lines.end();
+  if (new_line) lines.push_back(line);
+  if (nodes[i].is_leaf()) {
+    sum += double(lines.size());
+    ++paths;
+  } else {
+    sum_lines_per_path(nodes, nodes[i].first_child(), lines, sum, paths);
+    sum_lines_per_path(nodes, nodes[i].first_child() + 1, lines, sum, paths);
+  }
+  if (new_line) lines.pop_back();
+}
+
+// Mean number of distinct 64-byte lines read on the way from the root to a leaf.
 double mean_lines_per_path(const format::Node* nodes) {
+  std::vector<uint32_t> lines;
   double sum = 0;
   size_t paths = 0;
-  std::vector<std::pair<uint32_t, std::vector<uint32_t>>> todo{{0u, {}}};
-  while (!todo.empty()) {
-    auto [i, lines] = todo.back();
-    todo.pop_back();
-    const uint32_t line = i / 8;
-    if (std::find(lines.begin(), lines.end(), line) == lines.end()) lines.push_back(line);
-    if (nodes[i].is_leaf()) {
-      sum += double(lines.size());
-      ++paths;
-      continue;
-    }
-    todo.emplace_back(nodes[i].first_child(), lines);
-    todo.emplace_back(nodes[i].first_child() + 1, lines);
-  }
+  sum_lines_per_path(nodes, 0, lines, sum, paths);
   return sum / double(paths);
 }
 

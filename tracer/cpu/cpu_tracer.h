@@ -55,7 +55,7 @@ enum class LeafBlocksMode { kBySize, kOff, kOn };
 inline constexpr size_t kLeafBlocksMaxBytes = size_t(256) << 20;
 
 // No blocks for KERNEL = kScalar (or kAuto resolving to it): the scalar kernel does not read them.
-// ORDER kLines (the default): the kernels read the nodes in cache-line treelets
+// ORDER kLines (the default, as on the GPU): the kernels read the nodes in cache-line treelets
 // (tracer/node_lines.h): on 2 Zen 1 cores 1.0-1.2x with the scalar kernel, most on the larger
 // trees' incoherent rays; it takes 0.26 s for the dragon's 3.1M nodes (bench/RESULTS.md).
 CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAuto,
