@@ -37,7 +37,9 @@ inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::v
                                       tracer::Query query = tracer::Query::kClosest) {
   std::vector<tracer::Hit> hits(rays.size());
   const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
-  tracer::trace_cpu(ref, rays, hits, query, 0, tracer::CpuKernel::kScalar);
+  const auto file_order = tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOff,
+                                                   tracer::NodeOrder::kFile);  // the file as it is
+  tracer::trace_cpu(file_order, rays, hits, query, 0, tracer::CpuKernel::kScalar);
   auto check = [&](tracer::CpuKernel kernel, tracer::LeafBlocksMode blocks, tracer::NodeOrder order) {
     const auto prepared = tracer::prepare_cpu_tree(ref, kernel, blocks, order);
     std::vector<tracer::Hit> again(rays.size());
