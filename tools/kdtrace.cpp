@@ -10,7 +10,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -42,7 +41,7 @@ struct Options {
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
   CpuKernel cpu_kernel = CpuKernel::kAuto;
   LeafBlocksMode leaf_blocks = LeafBlocksMode::kBySize;
-  std::optional<NodeOrder> node_order;  // unset: each back end's default (see --node-order)
+  NodeOrder node_order = NodeOrder::kLines;
   uint32_t width = 1024, height = 1024;
   std::vector<double> camera;
   double fov = 45;
@@ -85,12 +84,11 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
   Timed r;
   r.device = cpu_model_name() + " (" + std::to_string(threads) + " threads)";
   const double t0 = now_ms();
-  const NodeOrder order = opt.node_order.value_or(NodeOrder::kLines);
-  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, order);  // like a GPU upload: not timed
+  const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, opt.node_order);  // like a GPU upload: not timed
   const double prepare_ms = now_ms() - t0;
   r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel); });
   r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel) +
-            " leaf_blocks=" + (prepared.blocked ? "1" : "0") + " node_order=" + node_order_name(order) +
+            " leaf_blocks=" + (prepared.blocked ? "1" : "0") + " node_order=" + node_order_name(opt.node_order) +
             " prepare_ms=" + std::to_string(prepare_ms);
   return r;
 }
@@ -115,9 +113,9 @@ GpuTiming median_gpu_timing(int repeat, const std::function<void(GpuTiming&)>& t
 // treelets (LINES holds them until the upload).
 GpuTracerOptions gpu_options(const format::TreeView& tree, const Options& opt, NodeLines& lines) {
   GpuTracerOptions o;
-  if (opt.node_order.value_or(NodeOrder::kLines) == NodeOrder::kLines) {
+  if (opt.node_order == NodeOrder::kLines) {
     lines = make_node_lines(ref_of(tree));
-    o.nodes = std::span<const format::Node>(lines.nodes.get(), lines.count);
+    o.nodes = lines.span();
   }
   return o;
 }
@@ -139,7 +137,7 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       r.trace_ms = t.kernel_ms;
       r.upload_ms = t.upload_ms;
       r.extra = "streamed=1 tree_upload_ms=" + std::to_string(tree_upload_ms) + " gpu=" + std::to_string(devices[0]) +
-                " node_order=" + node_order_name(opt.node_order.value_or(NodeOrder::kLines));
+                " node_order=" + node_order_name(opt.node_order);
     };
     if (opt.stream) {
       streamed();
@@ -150,7 +148,7 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
       r.trace_ms = s.median_ms;
       r.upload_ms = s.upload_ms;
       std::ostringstream extra;
-      extra << "node_order=" << node_order_name(opt.node_order.value_or(NodeOrder::kLines))
+      extra << "node_order=" << node_order_name(opt.node_order)
             << " tree_upload_ms=" << tree_upload_ms << " download_ms=" << s.download_ms
             << " kernel_min_ms=" << s.min_ms << " kernel_max_ms=" << s.max_ms << " gpu=" << devices[0];
       r.extra = extra.str();
@@ -162,7 +160,7 @@ Timed trace_on_gpus(const format::TreeView& tree, std::span<const Ray> rays, std
   }
   // Several GPUs: batches handed out dynamically (tracer/dispatch.h); wall time of the whole call.
   const double t0 = now_ms();
-  const auto owned = make_gpu_backends(tree, opt.devices, opt.node_order.value_or(NodeOrder::kLines));
+  const auto owned = make_gpu_backends(tree, opt.devices, opt.node_order);
   r.upload_ms = now_ms() - t0;  // the tree, once per GPU
   const auto backends = backend_pointers(owned);
   const size_t batch = default_batch_rays(rays.size(), backends.size());
@@ -330,8 +328,8 @@ int main(int argc, char** argv) {
                  "(each thread switches between the scalar and the widest lane kernel, to whichever is faster "
                  "on the rays at hand) or auto (adaptive with AVX-512 or AVX2, else scalar); the hits are the same")
       ->check(CLI::IsMember(cpu_kernels));
-  const std::map<std::string, std::optional<NodeOrder>> node_orders = {
-      {"auto", std::nullopt}, {"file", NodeOrder::kFile}, {"lines", NodeOrder::kLines}};
+  const std::map<std::string, NodeOrder> node_orders = {
+      {"auto", NodeOrder::kLines}, {"file", NodeOrder::kFile}, {"lines", NodeOrder::kLines}};
   std::string node_order = "auto";
   app.add_option("--node-order", node_order,
                  "file (the file's breadth-first order) or lines (a copy in cache-line treelets, built "

@@ -186,7 +186,7 @@ std::vector<std::unique_ptr<TraceBackend>> make_gpu_backends(const format::TreeV
   GpuTracerOptions options;
   if (order == NodeOrder::kLines) {
     lines = make_node_lines(ref_of(tree));
-    options.nodes = std::span<const format::Node>(lines.nodes.get(), lines.count);
+    options.nodes = lines.span();
   }
   std::vector<std::unique_ptr<TraceBackend>> backends;
   for (int device : devices) backends.push_back(std::make_unique<GpuBackend>(device, tree, options));

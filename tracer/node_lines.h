@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <span>
 
 #include "format/layout.h"
 #include "tracer/core/tree_ref.h"
@@ -31,6 +32,8 @@ struct NodeLines {
   };
   std::unique_ptr<format::Node[], Free> nodes;  // 64-byte aligned; unused slots are empty leaves
   size_t count = 0;
+
+  std::span<const format::Node> span() const { return {nodes.get(), count}; }
 };
 
 // TREE's nodes in cache-line treelets. TREE must have been validated (format reader).

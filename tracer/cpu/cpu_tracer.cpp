@@ -39,13 +39,16 @@ void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
   for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack>(tree, rays[i]);
 }
 
+// Whether the lane kernel that KERNEL (resolved) runs is the AVX-512 one: unless asked for AVX2,
+// or the CPU has only that.
+bool lanes_are_avx512(CpuKernel kernel) { return kernel != CpuKernel::kAvx2 && avx512_kernel_available(); }
+
 template <Query Q>
 void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit> hits, int threads,
                CpuKernel kernel) {
   const TreeRef& tree = prepared.ref;
   const LeafBlocks* blocks = prepared.blocked ? &prepared.blocks : nullptr;
-  // The wide kernel: AVX-512 unless asked for AVX2 or the CPU has only that.
-  const auto wide_range = kernel == CpuKernel::kAvx2 || !avx512_kernel_available() ? trace_range_avx2 : trace_range_avx512;
+  const auto wide_range = lanes_are_avx512(kernel) ? trace_range_avx512 : trace_range_avx2;
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
     std::atomic<size_t> next{0};
@@ -128,8 +131,7 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode b
   }
   const CpuKernel resolved = resolve_cpu_kernel(kernel);
   if (resolved == CpuKernel::kScalar) return prepared;  // only the lane kernels read blocks
-  const bool avx512 = resolved == CpuKernel::kAvx512 || (resolved == CpuKernel::kAdaptive && avx512_kernel_available());
-  prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && avx512 &&
+  prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && lanes_are_avx512(resolved) &&
                                                         leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&
                      leaves_disjoint(tree);
   if (prepared.blocked) prepared.blocks = make_leaf_blocks(tree);
