@@ -15,7 +15,7 @@ using kdt::format::MappedTree;
 using kdt::format::TreeStats;
 
 constexpr float kDefaultTraversalCost = 1.0f;
-constexpr float kDefaultIntersectionCost = 1.5f;
+constexpr float kDefaultIntersectionCost = 0.5f;  // kdbuild's default (builder/build.h)
 
 struct Report {
   const MappedTree& tree;

@@ -62,10 +62,10 @@ TEST_CASE("kdinfo prints text, and defaults the costs without BUILD_INFO", "[kdi
   format::write_tree(dir.file("t.kdt"), tree);
   const Run text = run_kdinfo(dir.file("t.kdt"), dir);
   REQUIRE(text.status == 0);
-  CHECK_THAT(text.out, Contains("SAH model (K_T 1, K_I 1.5, defaults)"));
+  CHECK_THAT(text.out, Contains("SAH model (K_T 1, K_I 0.5, defaults)"));
   CHECK_THAT(text.out, Contains("no BUILD_INFO section"));
   const auto j = nlohmann::json::parse(run_kdinfo(dir.file("t.kdt") + " --json", dir).out);
-  CHECK(j.at("sah_cost").get<double>() == Approx(format::compute_stats(format::view_of(tree), 1.0f, 1.5f).sah_cost));
+  CHECK(j.at("sah_cost").get<double>() == Approx(format::compute_stats(format::view_of(tree), 1.0f, 0.5f).sah_cost));
   CHECK(j.at("build").is_null());
 }
 

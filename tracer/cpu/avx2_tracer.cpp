@@ -10,6 +10,7 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define KDT_AVX2_KERNEL 1
+#include <cpuid.h>
 #include <immintrin.h>
 #endif
 
@@ -18,6 +19,7 @@ namespace kdt::tracer {
 #if !defined(KDT_AVX2_KERNEL)
 
 bool avx2_kernel_available() { return false; }
+bool avx2_splits_vectors() { return false; }
 void trace_range_avx2(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait, const LeafBlocks*) {
   throw std::logic_error("trace_range_avx2: not compiled in (needs GCC on x86-64)");
 }
@@ -27,6 +29,18 @@ void trace_range_avx2(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait,
 bool avx2_kernel_available() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2");
+}
+
+bool avx2_splits_vectors() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid(0, &eax, &ebx, &ecx, &edx)) return false;
+  const bool amd = ebx == 0x68747541 && edx == 0x69746e65 && ecx == 0x444d4163;    // "AuthenticAMD"
+  const bool hygon = ebx == 0x6f677948 && edx == 0x6e65476e && ecx == 0x656e6975;  // "HygonGenuine"
+  if (!(amd || hygon) || !__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
+  const unsigned base_family = (eax >> 8) & 0xf;
+  const unsigned family = base_family == 0xf ? base_family + ((eax >> 20) & 0xff) : base_family;
+  const unsigned model = ((eax >> 4) & 0xf) | (base_family == 0xf ? ((eax >> 12) & 0xf0) : 0);
+  return (family == 0x17 && model < 0x30) || family == 0x18;
 }
 
 // Only what follows is compiled for AVX2 (not FMA: no a*b+c may be contracted, and -ffp-contract

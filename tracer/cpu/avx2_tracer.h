@@ -22,6 +22,12 @@ namespace kdt::tracer {
 // True when this CPU runs the AVX2 kernel and it was compiled in.
 bool avx2_kernel_available();
 
+// True when this CPU executes 256-bit AVX instructions as two 128-bit halves: AMD Zen 1 and Zen+
+// (family 17h below model 30h) and Hygon Dhyana (family 18h). On those the kernel's leaf blocks
+// did not pay (2 Zen 1 cores: 0.8-1.0x); on full-width AVX2 they did (2 Zen 2 cores: 1.1-1.4x,
+// bench/RESULTS.md).
+bool avx2_splits_vectors();
+
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx2_kernel_available().
 // BLOCKS (optional, from make_leaf_blocks(TREE)): leaves are tested 8 triangles at a time.
 void trace_range_avx2(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,

@@ -131,7 +131,8 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode b
   }
   const CpuKernel resolved = resolve_cpu_kernel(kernel);
   if (resolved == CpuKernel::kScalar) return prepared;  // only the lane kernels read blocks
-  prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && lanes_are_avx512(resolved) &&
+  const bool blocks_pay = lanes_are_avx512(resolved) || !avx2_splits_vectors();
+  prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && blocks_pay &&
                                                         leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&
                      leaves_disjoint(tree);
   if (prepared.blocked) prepared.blocks = make_leaf_blocks(tree);
