@@ -278,9 +278,10 @@ template <class Q>
   for (uint32_t first = 0; first < count; first += 8) {
     const __m256i valid_i = _mm256_cmpgt_epi32(_mm256_set1_epi32(int(count - first)), iota);
     const __m256 valid = as_ps(valid_i);
-    auto f = [&](uint32_t j) __attribute__((always_inline)) {
-      return _mm256_maskload_ps(block + size_t(j) * count + first, valid_i);
-    };
+    // Plain loads: past the leaf's last triangle they read the next field's (or leaf's) floats,
+    // or the blocks' zeroed slack, and VALID masks those lanes out of every result. On 2 Zen 2
+    // cores 1.00-1.03x of vmaskmovps (bench/RESULTS.md).
+    auto f = [&](uint32_t j) __attribute__((always_inline)) { return _mm256_loadu_ps(block + size_t(j) * count + first); };
     auto side = [&](uint32_t e) __attribute__((always_inline)) {  // PluckerIntersector::side of edge E
       const uint32_t b = 6 * e;
       const __m256 dm = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, f(b + 3)), _mm256_mul_ps(dy, f(b + 4))),

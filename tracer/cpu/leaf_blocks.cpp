@@ -35,15 +35,17 @@ bool leaves_disjoint(const TreeRef& tree) {
 LeafBlocks make_leaf_blocks(const TreeRef& tree) {
   static_assert(sizeof(format::TriangleRecord) == kRecordFloats * sizeof(float));
   LeafBlocks out;
-  // Not zeroed (that cost as much as the copy): every position of a leaf's range is written, and
-  // the kernel's masked loads read no other. 8 floats of slack keep the last leaf's 8-wide
-  // masked loads inside the allocation.
+  // Not zeroed (that cost as much as the copy): every position of a leaf's range is written. The
+  // AVX-512 kernel's masked loads read no other; the AVX2 kernel's plain 8-wide loads read past
+  // a leaf's fields and mask those lanes out of the results. 8 floats of (zeroed) slack keep the
+  // last leaf's loads inside the allocation.
   // On 2 MB pages where the system allows (madvise): the first touch of 4 KB pages was most of
   // the time (the dragon's 151 MB: 38,000 page faults, slow in a VM).
   out.floats = size_t(tree.ref_count) * kRecordFloats;
   const size_t bytes = ((out.floats + 8) * sizeof(float) + kHugePage - 1) / kHugePage * kHugePage;
   out.fields.reset(static_cast<float*>(std::aligned_alloc(kHugePage, bytes)));
   if (!out.fields) throw std::bad_alloc();
+  std::fill_n(out.fields.get() + out.floats, 8, 0.0f);  // the slack: read, then masked out
 #if defined(MADV_HUGEPAGE)
   madvise(out.fields.get(), bytes, MADV_HUGEPAGE);  // a hint: without it, 4 KB pages
 #endif

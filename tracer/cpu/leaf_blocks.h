@@ -1,4 +1,4 @@
-// The AVX-512 kernel's copy of a tree's leaves: each leaf's triangle records transposed into one
+// The lane kernels' copy of a tree's leaves: each leaf's triangle records transposed into one
 // field-major block (structure of arrays), so that one lane's ray takes the Plücker test against
 // up to 8 of the leaf's triangles in one 8-wide step, instead of one scalar test per triangle with
 // a mispredicted branch each, and reads them without going through the reference list. Built in
