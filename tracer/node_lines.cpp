@@ -1,12 +1,9 @@
 #include "tracer/node_lines.h"
 
-#include <cstdlib>
 #include <new>
 #include <vector>
 
 namespace kdt::tracer {
-
-void NodeLines::Free::operator()(format::Node* p) const { std::free(p); }
 
 namespace {
 
@@ -67,9 +64,7 @@ NodeLines make_node_lines(const TreeRef& tree) {
 
   NodeLines out;
   out.count = order.size();
-  void* memory = std::aligned_alloc(64, out.count * sizeof(format::Node));
-  if (!memory) throw std::bad_alloc();
-  out.nodes.reset(static_cast<format::Node*>(memory));
+  out.nodes.reset(static_cast<format::Node*>(allocate_huge_pages(out.count * sizeof(format::Node))));
   for (size_t i = 0; i < order.size(); ++i) {
     if (order[i] == kNone) {
       out.nodes[i] = format::Node::make_leaf(0, 0);

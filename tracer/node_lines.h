@@ -19,6 +19,7 @@
 
 #include "format/layout.h"
 #include "tracer/core/tree_ref.h"
+#include "tracer/huge_pages.h"
 
 namespace kdt::tracer {
 
@@ -27,10 +28,7 @@ enum class NodeOrder { kFile, kLines };
 inline const char* node_order_name(NodeOrder order) { return order == NodeOrder::kLines ? "lines" : "file"; }
 
 struct NodeLines {
-  struct Free {
-    void operator()(format::Node* p) const;
-  };
-  std::unique_ptr<format::Node[], Free> nodes;  // 64-byte aligned; unused slots are empty leaves
+  std::unique_ptr<format::Node[], FreeHugePages> nodes;  // 2 MB aligned; unused slots are empty leaves
   size_t count = 0;
 
   std::span<const format::Node> span() const { return {nodes.get(), count}; }

@@ -1,21 +1,11 @@
 #include "tracer/cpu/leaf_blocks.h"
 
-#include <sys/mman.h>
-
 #include <algorithm>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <thread>
 #include <vector>
 
 namespace kdt::tracer {
-
-namespace {
-constexpr size_t kHugePage = size_t(2) << 20;
-}  // namespace
-
-void LeafBlocks::Free::operator()(float* p) const { std::free(p); }
 
 size_t leaf_block_bytes(const TreeRef& tree) { return size_t(tree.ref_count) * kRecordFloats * sizeof(float); }
 
@@ -39,16 +29,10 @@ LeafBlocks make_leaf_blocks(const TreeRef& tree) {
   // AVX-512 kernel's masked loads read no other; the AVX2 kernel's plain 8-wide loads read past
   // a leaf's fields and mask those lanes out of the results. 8 floats of (zeroed) slack keep the
   // last leaf's loads inside the allocation.
-  // On 2 MB pages where the system allows (madvise): the first touch of 4 KB pages was most of
-  // the time (the dragon's 151 MB: 38,000 page faults, slow in a VM).
+  // On 2 MB pages (huge_pages.h): the first touch of 4 KB pages was most of the time.
   out.floats = size_t(tree.ref_count) * kRecordFloats;
-  const size_t bytes = ((out.floats + 8) * sizeof(float) + kHugePage - 1) / kHugePage * kHugePage;
-  out.fields.reset(static_cast<float*>(std::aligned_alloc(kHugePage, bytes)));
-  if (!out.fields) throw std::bad_alloc();
+  out.fields.reset(static_cast<float*>(allocate_huge_pages((out.floats + 8) * sizeof(float))));
   std::fill_n(out.fields.get() + out.floats, 8, 0.0f);  // the slack: read, then masked out
-#if defined(MADV_HUGEPAGE)
-  madvise(out.fields.get(), bytes, MADV_HUGEPAGE);  // a hint: without it, 4 KB pages
-#endif
   // Leaves write disjoint ranges, so threads can take node ranges of their own: the copy waits
   // on the records' cache misses (0.7 s for the dragon on one thread).
   auto fill = [&](uint32_t begin, uint32_t end) {

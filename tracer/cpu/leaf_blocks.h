@@ -14,6 +14,7 @@
 #include <memory>
 
 #include "tracer/core/tree_ref.h"
+#include "tracer/huge_pages.h"
 
 namespace kdt::tracer {
 
@@ -23,10 +24,7 @@ inline constexpr int kRecordFloats = 24;  // format::TriangleRecord: three edge 
 // i-th record at fields[24 * first + j * n + i]. As many floats as the tree has references (96
 // bytes per reference), laid out by reference position; hence leaves must not share references.
 struct LeafBlocks {
-  struct Free {
-    void operator()(float* p) const;
-  };
-  std::unique_ptr<float[], Free> fields;  // FLOATS entries, plus 8 of slack for the last 8-wide loads
+  std::unique_ptr<float[], FreeHugePages> fields;  // FLOATS entries, plus 8 of slack for the last 8-wide loads
   size_t floats = 0;
 };
 
