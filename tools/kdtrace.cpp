@@ -342,7 +342,8 @@ int main(int argc, char** argv) {
   app.add_option("--leaf-blocks", leaf_blocks,
                  "CPU, lane kernels: test leaves 8 triangles at a time on a transposed copy of the leaves "
                  "(96 bytes per reference, built once before tracing); auto: when that copy takes at most " +
-                     std::to_string(kLeafBlocksMaxBytes >> 20) + " MiB; the hits are the same")
+                     std::to_string(kLeafBlocksMaxBytes >> 20) +
+                     " MiB, unless the CPU runs AVX2 at half width (AMD Zen 1); the hits are the same")
       ->check(CLI::IsMember(leaf_block_modes));
   app.add_flag("--stream", opt.stream,
                "GPU: stream the rays in batches with copies overlapping kernels (as for ray sets larger than the card's memory) and time that");
