@@ -90,8 +90,10 @@ struct Lanes {
   alignas(32) int32_t parallel[3][kLanes];  // PreparedRay::parallel: -1 or 0
   alignas(32) float t0[kLanes], t1[kLanes];
   alignas(32) int32_t node[kLanes], sp[kLanes];
-  alignas(32) int32_t stack_node[kStack][kLanes];
-  alignas(32) float stack_t0[kStack][kLanes], stack_t1[kStack][kLanes];
+  // One row more than kStack: inner_step writes every lane's slot sp, pushing or not, and a full
+  // stack's sp is kStack.
+  alignas(32) int32_t stack_node[kStack + 1][kLanes];
+  alignas(32) float stack_t0[kStack + 1][kLanes], stack_t1[kStack + 1][kLanes];
   float plucker[kLanes][9];  // with leaf blocks: PluckerIntersector's o, d, m per lane (take_fed_ray)
   Bits live;
   alignas(16) unsigned char isect[kLanes][sizeof(PluckerIntersector)];
@@ -369,8 +371,10 @@ template <class Q, int kStack>
   const __m256i sp = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.sp));
   const __m256i room = _mm256_cmpgt_epi32(_mm256_set1_epi32(kStack), sp);
   const __m256i push = _mm256_and_si256(room, as_si(_mm256_or_ps(both, in_plane)));
-  const Bits push_bits = bits_of(push);
-  if (push_bits) {
+  // Every lane writes its free slot sp: only the pushing lanes then count it (sp + 1), so the
+  // others' writes land above their stack tops. No loop over the pushing lanes: its trip count
+  // is unpredictable.
+  {
     const __m256i push_node = blend(far_child, above, as_si(parallel));
     const __m256 push_t0 = blend(_mm256_max_ps(t0, split_lo), t0, parallel);
     alignas(32) int32_t node_v[kLanes], sp_v[kLanes];
@@ -379,8 +383,8 @@ template <class Q, int kStack>
     _mm256_store_si256(reinterpret_cast<__m256i*>(sp_v), sp);
     _mm256_store_ps(t0_v, push_t0);
     _mm256_store_ps(t1_v, t1);
-    for (Bits m = push_bits; m != 0; m &= m - 1) {
-      const int k = __builtin_ctz(m), s = sp_v[k];
+    for (int k = 0; k < kLanes; ++k) {
+      const int s = sp_v[k];
       lanes.stack_node[s][k] = node_v[k];
       lanes.stack_t0[s][k] = t0_v[k];
       lanes.stack_t1[s][k] = t1_v[k];
