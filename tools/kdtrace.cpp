@@ -326,7 +326,8 @@ int main(int argc, char** argv) {
   app.add_option("--cpu-kernel", cpu_kernel,
                  "CPU: scalar (one ray at a time), avx512x16 or avx2x8 (rays in AVX-512 or AVX2 lanes), adaptive "
                  "(each thread switches between the scalar and the widest lane kernel, to whichever is faster "
-                 "on the rays at hand) or auto (adaptive with AVX-512 or AVX2, else scalar); the hits are the same")
+                 "on the rays at hand) or auto (avx2x8 on CPUs with full-width AVX2 and no AVX-512, adaptive on other "
+                 "CPUs with AVX-512 or AVX2, else scalar); the hits are the same")
       ->check(CLI::IsMember(cpu_kernels));
   const std::map<std::string, NodeOrder> node_orders = {
       {"auto", NodeOrder::kLines}, {"file", NodeOrder::kFile}, {"lines", NodeOrder::kLines}};

@@ -48,6 +48,8 @@ TEST_CASE("the kernel choice follows the CPU's instruction sets", "[tracer][wide
   const auto adaptive_or_scalar = avx512 || avx2 ? tracer::CpuKernel::kAdaptive : tracer::CpuKernel::kScalar;
   CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAdaptive) == adaptive_or_scalar);
   CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kScalar) == tracer::CpuKernel::kScalar);
+  const auto automatic = avx2 && !avx512 && !tracer::avx2_splits_vectors() ? tracer::CpuKernel::kAvx2 : adaptive_or_scalar;
+  CHECK(tracer::resolve_cpu_kernel(tracer::CpuKernel::kAuto) == automatic);
 }
 
 TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][wide]") {
