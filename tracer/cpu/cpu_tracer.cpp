@@ -109,7 +109,7 @@ CpuKernel resolve_cpu_kernel(CpuKernel kernel) {
   if (kernel == CpuKernel::kAdaptive && !wide) return CpuKernel::kScalar;  // nothing to choose from
   // auto: the AVX2 kernel alone where AVX2 runs at full width and there is no AVX-512. There it
   // was at least as fast as the scalar kernel on every benchmark tree and ray set (2 Zen 2 cores:
-  // 1.2-2.4x; the adaptive kernel lost up to 16% to wrong switches, sibenik primary:
+  // 1.2-2.5x; the adaptive kernel lost up to 16% to wrong switches, sibenik primary:
   // bench/RESULTS.md). Elsewhere adaptive: on Zen 1 and with AVX-512 the scalar kernel wins on
   // some primary rays.
   if (kernel == CpuKernel::kAuto) {
