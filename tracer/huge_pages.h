@@ -1,7 +1,7 @@
-// Memory for the large arrays the tracers build before tracing (node lines, leaf blocks): 2 MB
-// aligned and, where the system allows it (transparent huge pages in madvise mode), on 2 MB
-// pages. Rays hit these arrays at random: on 4 KB pages the dragon's 151 MB of leaf blocks took
-// 38,000 page faults to touch and its node lines missed the TLB.
+// Memory for the large arrays the tracers build before tracing (node lines, leaf blocks): where
+// they are large, 2 MB aligned and, where the system allows it (transparent huge pages in madvise
+// mode), on 2 MB pages. On 4 KB pages the first touch of the dragon's 151 MB of leaf blocks took
+// 38,000 page faults; and rays read both arrays at random, across many pages.
 #pragma once
 
 #include <cstddef>
@@ -14,7 +14,8 @@ struct FreeHugePages {
   void operator()(void* p) const { std::free(p); }
 };
 
-// At least BYTES bytes, not initialised; throws std::bad_alloc.
+// At least BYTES bytes, not initialised, 64-byte aligned (2 MB aligned, on 2 MB pages, from 2 MB
+// up); throws std::bad_alloc.
 void* allocate_huge_pages(size_t bytes);
 
 }  // namespace kdt::tracer

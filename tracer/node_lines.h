@@ -28,7 +28,7 @@ enum class NodeOrder { kFile, kLines };
 inline const char* node_order_name(NodeOrder order) { return order == NodeOrder::kLines ? "lines" : "file"; }
 
 struct NodeLines {
-  std::unique_ptr<format::Node[], FreeHugePages> nodes;  // 2 MB aligned; unused slots are empty leaves
+  std::unique_ptr<format::Node[], FreeHugePages> nodes;  // 64-byte aligned (huge_pages.h); unused slots are empty leaves
   size_t count = 0;
 
   std::span<const format::Node> span() const { return {nodes.get(), count}; }

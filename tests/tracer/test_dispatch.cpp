@@ -131,7 +131,7 @@ TEST_CASE("a slow back end takes fewer batches, and the hits are unchanged") {
   const auto& rays = scene().rays;
   const std::vector<Hit> expected = single_backend_hits(Query::kClosest);
   TestBackend fast1("fast1", milliseconds(0)), fast2("fast2", milliseconds(0));
-  TestBackend slow("slow", milliseconds(60));
+  TestBackend slow("slow", milliseconds(150));
   TraceBackend* backends[] = {&fast1, &slow, &fast2};
   std::vector<Hit> hits = poisoned(rays.size());
   const size_t batch = 200;  // 46 batches
@@ -142,9 +142,12 @@ TEST_CASE("a slow back end takes fewer batches, and the hits are unchanged") {
   const size_t slow_batches = report.backends[1].batches;
   CHECK(report.backends[1].name == "slow");
   CHECK(slow_batches >= 1);
-  CHECK(slow_batches < report.backends[0].batches);
-  CHECK(slow_batches < report.backends[2].batches);
-  CHECK(report.backends[1].mrays_per_s < report.backends[0].mrays_per_s);
+  // Against the busier fast back end: on a loaded machine one fast thread can start so late that
+  // the other has taken every batch (seen in CI: 45 / 1 / 0).
+  const BackendReport& busier_fast =
+      report.backends[0].batches >= report.backends[2].batches ? report.backends[0] : report.backends[2];
+  CHECK(slow_batches < busier_fast.batches);
+  CHECK(report.backends[1].mrays_per_s < busier_fast.mrays_per_s);
 
   // Every batch went to exactly one back end, as a span into the caller's arrays (no copies).
   std::vector<int> covered(rays.size(), 0);
