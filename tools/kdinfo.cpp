@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "builder/build.h"
 #include "format/kdt_file.h"
 #include "format/tree_stats.h"
 
@@ -14,8 +15,6 @@ using kdt::format::BuildInfo;
 using kdt::format::MappedTree;
 using kdt::format::TreeStats;
 
-constexpr float kDefaultTraversalCost = 1.0f;
-constexpr float kDefaultIntersectionCost = 0.5f;  // kdbuild's default (builder/build.h)
 
 struct Report {
   const MappedTree& tree;
@@ -26,8 +25,9 @@ struct Report {
 
 Report make_report(const MappedTree& tree) {
   const BuildInfo* b = tree.view().build_info;
-  const float kt = b ? b->traversal_cost : kDefaultTraversalCost;
-  const float ki = b ? b->intersection_cost : kDefaultIntersectionCost;
+  const kdt::builder::BuildOptions defaults;  // without BUILD_INFO: kdbuild's (header only, no builder linked)
+  const float kt = b ? b->traversal_cost : defaults.traversal_cost;
+  const float ki = b ? b->intersection_cost : defaults.intersection_cost;
   return {tree, kdt::format::compute_stats(tree.view(), kt, ki), kt, ki, b != nullptr};
 }
 

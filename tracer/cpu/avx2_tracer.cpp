@@ -31,7 +31,8 @@ bool avx2_kernel_available() {
   return __builtin_cpu_supports("avx2");
 }
 
-bool avx2_splits_vectors() {
+namespace {
+bool read_avx2_splits_vectors() {
   unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
   if (!__get_cpuid(0, &eax, &ebx, &ecx, &edx)) return false;
   const bool amd = ebx == 0x68747541 && edx == 0x69746e65 && ecx == 0x444d4163;    // "AuthenticAMD"
@@ -41,6 +42,13 @@ bool avx2_splits_vectors() {
   const unsigned family = base_family == 0xf ? base_family + ((eax >> 20) & 0xff) : base_family;
   const unsigned model = ((eax >> 4) & 0xf) | (base_family == 0xf ? ((eax >> 12) & 0xf0) : 0);
   return (family == 0x17 && model < 0x30) || family == 0x18;
+}
+}  // namespace
+
+// Read once: CPUID traps to the hypervisor in a VM, and every kernel choice asks.
+bool avx2_splits_vectors() {
+  static const bool splits = read_avx2_splits_vectors();
+  return splits;
 }
 
 // Only what follows is compiled for AVX2 (not FMA: no a*b+c may be contracted, and -ffp-contract
@@ -374,23 +382,21 @@ template <class Q, int kStack>
   // Every lane writes its free slot sp: only the pushing lanes then count it (sp + 1), so the
   // others' writes land above their stack tops. No loop over the pushing lanes: its trip count
   // is unpredictable.
-  {
-    const __m256i push_node = blend(far_child, above, as_si(parallel));
-    const __m256 push_t0 = blend(_mm256_max_ps(t0, split_lo), t0, parallel);
-    alignas(32) int32_t node_v[kLanes], sp_v[kLanes];
-    alignas(32) float t0_v[kLanes], t1_v[kLanes];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(node_v), push_node);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(sp_v), sp);
-    _mm256_store_ps(t0_v, push_t0);
-    _mm256_store_ps(t1_v, t1);
-    for (int k = 0; k < kLanes; ++k) {
-      const int s = sp_v[k];
-      lanes.stack_node[s][k] = node_v[k];
-      lanes.stack_t0[s][k] = t0_v[k];
-      lanes.stack_t1[s][k] = t1_v[k];
-    }
-    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.sp), _mm256_sub_epi32(sp, push));  // push lanes are -1
+  const __m256i push_node = blend(far_child, above, as_si(parallel));
+  const __m256 push_t0 = blend(_mm256_max_ps(t0, split_lo), t0, parallel);
+  alignas(32) int32_t node_v[kLanes], sp_v[kLanes];
+  alignas(32) float t0_v[kLanes], t1_v[kLanes];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(node_v), push_node);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(sp_v), sp);
+  _mm256_store_ps(t0_v, push_t0);
+  _mm256_store_ps(t1_v, t1);
+  for (int k = 0; k < kLanes; ++k) {
+    const int s = sp_v[k];
+    lanes.stack_node[s][k] = node_v[k];
+    lanes.stack_t0[s][k] = t0_v[k];
+    lanes.stack_t1[s][k] = t1_v[k];
   }
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.sp), _mm256_sub_epi32(sp, push));  // push lanes are -1
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.node), blend(node, next, inner));
   _mm256_store_ps(lanes.t1, blend(t1, _mm256_min_ps(t1, split_hi), both));
 }
