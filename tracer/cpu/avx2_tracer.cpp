@@ -98,10 +98,15 @@ struct Lanes {
   alignas(32) int32_t parallel[3][kLanes];  // PreparedRay::parallel: -1 or 0
   alignas(32) float t0[kLanes], t1[kLanes];
   alignas(32) int32_t node[kLanes], sp[kLanes];
+  // One 16-byte slot per entry, so that a push is one store per lane and a pop reads one line.
   // One row more than kStack: inner_step writes every lane's slot sp, pushing or not, and a full
   // stack's sp is kStack.
-  alignas(32) int32_t stack_node[kStack + 1][kLanes];
-  alignas(32) float stack_t0[kStack + 1][kLanes], stack_t1[kStack + 1][kLanes];
+  struct alignas(16) Slot {
+    int32_t node;
+    float t0, t1;
+    int32_t unused;
+  };
+  Slot stack[kStack + 1][kLanes];
   float plucker[kLanes][9];  // with leaf blocks: PluckerIntersector's o, d, m per lane (take_fed_ray)
   Bits live;
   alignas(16) unsigned char isect[kLanes][sizeof(PluckerIntersector)];
@@ -113,6 +118,7 @@ struct Lanes {
 
   // The lanes that take a node step or reach a leaf this round: live and not waiting.
   Bits stepping() const { return live & ~(wait_refs | wait_triangles); }
+  StackEntry stacked(int s, int k) const { return {uint32_t(stack[s][k].node), stack[s][k].t0, stack[s][k].t1}; }
 
   PluckerIntersector& isect_of(int k) { return *std::launder(reinterpret_cast<PluckerIntersector*>(isect[k])); }
   Q& query_of(int k) { return *std::launder(reinterpret_cast<Q*>(query[k])); }
@@ -381,20 +387,27 @@ template <class Q, int kStack>
   const __m256i push = _mm256_and_si256(room, as_si(_mm256_or_ps(both, in_plane)));
   // Every lane writes its free slot sp: only the pushing lanes then count it (sp + 1), so the
   // others' writes land above their stack tops. No loop over the pushing lanes: its trip count
-  // is unpredictable.
+  // is unpredictable. Each lane's entry (node, t0, t1) is one 16-byte store: 8 stores a step
+  // instead of 24, 1.02-1.17x while the shared host was busy, 0.97-1.02x when it was quiet
+  // (bench/RESULTS.md).
   const __m256i push_node = blend(far_child, above, as_si(parallel));
   const __m256 push_t0 = blend(_mm256_max_ps(t0, split_lo), t0, parallel);
-  alignas(32) int32_t node_v[kLanes], sp_v[kLanes];
-  alignas(32) float t0_v[kLanes], t1_v[kLanes];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(node_v), push_node);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(sp_v), sp);
-  _mm256_store_ps(t0_v, push_t0);
-  _mm256_store_ps(t1_v, t1);
-  for (int k = 0; k < kLanes; ++k) {
-    const int s = sp_v[k];
-    lanes.stack_node[s][k] = node_v[k];
-    lanes.stack_t0[s][k] = t0_v[k];
-    lanes.stack_t1[s][k] = t1_v[k];
+  {
+    const __m256 nodes = as_ps(push_node);
+    const __m256 node_t0_lo = _mm256_unpacklo_ps(nodes, push_t0), node_t0_hi = _mm256_unpackhi_ps(nodes, push_t0);
+    const __m256 t1_lo = _mm256_unpacklo_ps(t1, t1), t1_hi = _mm256_unpackhi_ps(t1, t1);
+    // entry[i]: the entries of lanes i (low half) and i + 4 (high half), as (node, t0, t1, t1).
+    const __m256 entry[4] = {_mm256_shuffle_ps(node_t0_lo, t1_lo, _MM_SHUFFLE(1, 0, 1, 0)),
+                             _mm256_shuffle_ps(node_t0_lo, t1_lo, _MM_SHUFFLE(3, 2, 3, 2)),
+                             _mm256_shuffle_ps(node_t0_hi, t1_hi, _MM_SHUFFLE(1, 0, 1, 0)),
+                             _mm256_shuffle_ps(node_t0_hi, t1_hi, _MM_SHUFFLE(3, 2, 3, 2))};
+    alignas(32) int32_t sp_v[kLanes];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(sp_v), sp);
+    auto slot = [&](int k) __attribute__((always_inline)) { return reinterpret_cast<float*>(&lanes.stack[sp_v[k]][k]); };
+    for (int i = 0; i < 4; ++i) {
+      _mm_store_ps(slot(i), _mm256_castps256_ps128(entry[i]));
+      _mm_store_ps(slot(i + 4), _mm256_extractf128_ps(entry[i], 1));
+    }
   }
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.sp), _mm256_sub_epi32(sp, push));  // push lanes are -1
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.node), blend(node, next, inner));

@@ -58,6 +58,7 @@ struct Lanes {
   alignas(64) int32_t node[kLanes], sp[kLanes];
   alignas(64) int32_t stack_node[kStack][kLanes];
   alignas(64) float stack_t0[kStack][kLanes], stack_t1[kStack][kLanes];
+  StackEntry stacked(int s, int k) const { return {uint32_t(stack_node[s][k]), stack_t0[s][k], stack_t1[s][k]}; }
   float plucker[kLanes][9];  // with leaf blocks: PluckerIntersector's o, d, m per lane (take_fed_ray)
   __mmask16 parallel[3] = {0, 0, 0};
   __mmask16 live = 0;

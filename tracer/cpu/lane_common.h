@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "tracer/core/intersection.h"
+#include "tracer/core/traverse_stack.h"  // StackEntry
 #include "tracer/core/tree_ref.h"
 #include "tracer/cpu/leaf_blocks.h"
 
@@ -46,10 +47,11 @@ template <class Lanes, class Q>
   if (stop || query.done_after_leaf(lanes.t1[k])) return false;
   while (lanes.sp[k] > 0) {
     const int s = --lanes.sp[k];
-    if (lanes.stack_t0[s][k] <= query.tmax) {
-      lanes.node[k] = lanes.stack_node[s][k];
-      lanes.t0[k] = lanes.stack_t0[s][k];
-      lanes.t1[k] = lanes.stack_t1[s][k];
+    const StackEntry e = lanes.stacked(s, k);
+    if (e.t0 <= query.tmax) {
+      lanes.node[k] = int32_t(e.node);
+      lanes.t0[k] = e.t0;
+      lanes.t1[k] = e.t1;
       return true;
     }
   }
