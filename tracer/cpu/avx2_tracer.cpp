@@ -388,7 +388,7 @@ template <class Q, int kStack>
   // Every lane writes its free slot sp: only the pushing lanes then count it (sp + 1), so the
   // others' writes land above their stack tops. No loop over the pushing lanes: its trip count
   // is unpredictable. Each lane's entry (node, t0, t1) is one 16-byte store: 8 stores a step
-  // instead of 24, 1.02-1.17x while the shared host was busy, 0.97-1.02x when it was quiet
+  // instead of 24, 1.02-1.31x while the shared host was busy, 0.97-1.02x when it was quiet
   // (bench/RESULTS.md).
   const __m256i push_node = blend(far_child, above, as_si(parallel));
   const __m256 push_t0 = blend(_mm256_max_ps(t0, split_lo), t0, parallel);
