@@ -26,6 +26,8 @@ prepare() {
 
 # kv KEY LINE: the value of KEY in a key=value line.
 kv() { sed -n "s/.*\b$1=\"\?\([^\" ]*\).*/\1/p" <<<"$2"; }
+# The kernel that a kdtrace_result LINE reports, for the line under a table.
+kernel_ran() { echo "kdtrace ran: cpu_kernel=$(kv cpu_kernel "$1") leaf_blocks=$(kv leaf_blocks "$1") node_order=$(kv node_order "$1")"; }
 
 # write_section FILE HEADING BODY_FILE: replaces (or appends) the "## HEADING" section of FILE.
 write_section() {

@@ -102,9 +102,7 @@ struct Lanes {
   // One row more than kStack: inner_step writes every lane's slot sp, pushing or not, and a full
   // stack's sp is kStack.
   struct alignas(16) Slot {
-    int32_t node;
-    float t0, t1;
-    int32_t unused;
+    StackEntry entry;  // node, t0, t1, then 4 bytes of padding
   };
   Slot stack[kStack + 1][kLanes];
   float plucker[kLanes][9];  // with leaf blocks: PluckerIntersector's o, d, m per lane (take_fed_ray)
@@ -118,7 +116,7 @@ struct Lanes {
 
   // The lanes that take a node step or reach a leaf this round: live and not waiting.
   Bits stepping() const { return live & ~(wait_refs | wait_triangles); }
-  StackEntry stacked(int s, int k) const { return {uint32_t(stack[s][k].node), stack[s][k].t0, stack[s][k].t1}; }
+  StackEntry stacked(int s, int k) const { return stack[s][k].entry; }
 
   PluckerIntersector& isect_of(int k) { return *std::launder(reinterpret_cast<PluckerIntersector*>(isect[k])); }
   Q& query_of(int k) { return *std::launder(reinterpret_cast<Q*>(query[k])); }
@@ -422,6 +420,7 @@ template <class Q, int kStack>
 template <class Q, int kStack, bool kWaitForLeaves, int kGroups>
 void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays, Hit* hits, size_t count) {
   static_assert(sizeof(format::Node) == 2 * sizeof(int32_t));
+  static_assert(sizeof(typename Lanes<Q, kStack>::Slot) == 16);
   auto owned = std::make_unique<Lanes<Q, kStack>[]>(kGroups);  // value-initialised: see Lanes
   size_t next_ray = 0;
   RayFeed feed;
