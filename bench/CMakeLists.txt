@@ -14,3 +14,7 @@ if(embree_FOUND)
 else()
   message(STATUS "kdt: Embree 3 not found, bench/embree_trace not built")
 endif()
+
+# host_probe: the shared machine's clock and cache state at the time of a run, for the bench tables.
+add_executable(host_probe host_probe.cpp)
+target_link_libraries(host_probe PRIVATE kdt_warnings)
