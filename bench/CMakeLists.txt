@@ -15,6 +15,9 @@ else()
   message(STATUS "kdt: Embree 3 not found, bench/embree_trace not built")
 endif()
 
-# host_probe: the shared machine's clock and cache state at the time of a run, for the bench tables.
-add_executable(host_probe host_probe.cpp)
-target_link_libraries(host_probe PRIVATE kdt_warnings)
+# host_probe: the shared machine's clock and cache state at the time of a run, for the bench tables
+# (x86-64: SSE intrinsics and an add-chain in inline assembly).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_executable(host_probe host_probe.cpp)
+  target_link_libraries(host_probe PRIVATE kdt_warnings)
+endif()

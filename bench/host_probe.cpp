@@ -72,7 +72,7 @@ double chase_ns(size_t bytes, long steps) {
   std::unique_ptr<void, FreeAligned> memory(std::aligned_alloc(kPage, rounded));
   if (!memory) return -1;
   madvise(memory.get(), rounded, MADV_HUGEPAGE);
-  auto* slot = static_cast<uint64_t*>(memory.get());  // word 0 of each line: the next line's index
+  auto* slot = static_cast<uint64_t*>(memory.get());  // word 0 of each line: where the next line's word 0 is
   std::vector<uint64_t> order(lines);
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), std::mt19937_64(1));
@@ -90,9 +90,8 @@ double chase_ns(size_t bytes, long steps) {
 
 int main() {
   const double ghz = clock_ghz();
-  const double l2 = chase_ns(size_t(1) << 20, 4'000'000);
-  const double l3 = chase_ns(size_t(8) << 20, 2'000'000);
+  const double small = chase_ns(size_t(1) << 20, 4'000'000), large = chase_ns(size_t(8) << 20, 2'000'000);
   const double pair = pair_slowdown();
-  std::printf("host_probe ghz=%.2f chase_1mib_ns=%.1f chase_8mib_ns=%.1f pair_slowdown=%.2f\n", ghz, l2, l3, pair);
+  std::printf("host_probe ghz=%.2f chase_1mib_ns=%.1f chase_8mib_ns=%.1f pair_slowdown=%.2f\n", ghz, small, large, pair);
   return 0;
 }
