@@ -19,5 +19,5 @@ endif()
 # (x86-64: SSE intrinsics and an add-chain in inline assembly).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_executable(host_probe host_probe.cpp)
-  target_link_libraries(host_probe PRIVATE kdt_warnings)
+  target_link_libraries(host_probe PRIVATE kdt_warnings kdt_tracer)
 endif()

@@ -5,23 +5,25 @@
 // (bench/RESULTS.md, "CPU against Embree 3"). Prints one key=value line:
 //   host_probe ghz=G chase_1mib_ns=A chase_8mib_ns=B pair_slowdown=S
 // ghz: a chain of dependent integer adds (one per cycle); chase_*: one dependent load through a
-// random cyclic permutation of the buffer's cache lines, on 2 MiB pages where the kernel gives them;
+// random cyclic permutation of the buffer's cache lines, in the tracers' own allocation
+// (tracer/huge_pages.h: the 8 MiB on 2 MiB pages where the kernel gives them, so that TLB misses
+// do not count as cache misses);
 // pair_slowdown: the time of a floating-point loop on two threads at once over its time on one
 // (about 1.0 when the VM's two cores are cores of their own; up to 2 when the host runs them on
 // the two hardware threads of one core, or time-slices them with another tenant's).
 #include <immintrin.h>
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <numeric>
 #include <random>
 #include <thread>
 #include <vector>
+
+#include "tracer/huge_pages.h"
 
 namespace {
 
@@ -62,16 +64,9 @@ double pair_slowdown() {
   return timed(2) / timed(1);
 }
 
-struct FreeAligned {
-  void operator()(void* p) const { std::free(p); }
-};
-
 double chase_ns(size_t bytes, long steps) {
-  constexpr size_t kLine = 64, kPage = size_t(2) << 20;
-  const size_t lines = bytes / kLine, rounded = (bytes + kPage - 1) / kPage * kPage;
-  std::unique_ptr<void, FreeAligned> memory(std::aligned_alloc(kPage, rounded));
-  if (!memory) return -1;
-  madvise(memory.get(), rounded, MADV_HUGEPAGE);
+  const size_t lines = bytes / 64;
+  std::unique_ptr<void, kdt::tracer::FreeHugePages> memory(kdt::tracer::allocate_huge_pages(bytes));
   auto* slot = static_cast<uint64_t*>(memory.get());  // word 0 of each line: where the next line's word 0 is
   std::vector<uint64_t> order(lines);
   std::iota(order.begin(), order.end(), 0);

@@ -462,8 +462,8 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
   auto fetch = [&](const Lanes<Q, kStack>& lanes) __attribute__((always_inline)) {
     Fetched f;
     f.node = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.node));
-    // Whole 8-byte nodes, by scalar loads: they beat two 4-qword gathers by 5-18% on Zen 1, 4-12% on Zen 2
-    // (bench/RESULTS.md). Idle lanes read a stale (real) node.
+    // Whole 8-byte nodes, by scalar loads: they beat two 4-qword gathers by 5-18% on Zen 1 and
+    // 4-12% on Zen 2 (bench/RESULTS.md). Idle lanes read a stale (real) node.
     const int32_t* at = lanes.node;
     auto pair = [&](int k) __attribute__((always_inline)) {
       return _mm_insert_epi64(_mm_cvtsi64_si128(nodes64[at[k]]), nodes64[at[k + 1]], 1);
