@@ -1,6 +1,9 @@
 #include "tracer/node_lines.h"
 
+#include "tracer/core/node_children.h"
+
 #include <new>
+#include <stdexcept>
 #include <vector>
 
 namespace kdt::tracer {
@@ -10,9 +13,40 @@ namespace {
 constexpr uint32_t kLineNodes = 64 / sizeof(format::Node);  // 8: four sibling pairs
 constexpr uint32_t kNone = ~0u;
 
+// The marked copy of IN's nodes in the order ORDER gives (the old index at each new position;
+// kNone: an empty slot); NEW_INDEX maps old indices to new ones. Empty if it would not fit.
+NodeLines marked_copy(const format::Node* in, const std::vector<uint32_t>& order, const std::vector<uint32_t>& new_index) {
+  NodeLines out;
+  if (order.size() > kMaxMarkedNodes) return out;
+  out.count = order.size();
+  out.nodes.reset(static_cast<format::Node*>(allocate_huge_pages(out.count * sizeof(format::Node))));
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (order[i] == kNone) {
+      out.nodes[i] = format::Node::make_leaf(0, 0);
+      continue;
+    }
+    const format::Node node = in[order[i]];
+    if (node.is_leaf()) {
+      out.nodes[i] = node;
+      continue;
+    }
+    const uint32_t c = node.first_child();
+    out.nodes[i] = marked_inner(node, new_index[c], {is_empty_leaf(in[c]), is_empty_leaf(in[c + 1])});
+  }
+  return out;
+}
+
 }  // namespace
 
+NodeLines mark_children_in_file_order(const TreeRef& tree) {
+  if (tree.marked_children) throw std::invalid_argument("mark_children_in_file_order: the nodes are marked already");
+  std::vector<uint32_t> order(tree.node_count);
+  for (uint32_t i = 0; i < tree.node_count; ++i) order[i] = i;
+  return marked_copy(tree.nodes, order, order);
+}
+
 NodeLines make_node_lines(const TreeRef& tree) {
+  if (tree.marked_children) throw std::invalid_argument("make_node_lines: needs the file's nodes, not a marked copy");
   static_assert(64 % sizeof(format::Node) == 0);
   const format::Node* in = tree.nodes;
   const uint32_t n = tree.node_count;
@@ -62,18 +96,7 @@ NodeLines make_node_lines(const TreeRef& tree) {
   }
   while (order.size() % kLineNodes != 0) order.push_back(kNone);
 
-  NodeLines out;
-  out.count = order.size();
-  out.nodes.reset(static_cast<format::Node*>(allocate_huge_pages(out.count * sizeof(format::Node))));
-  for (size_t i = 0; i < order.size(); ++i) {
-    if (order[i] == kNone) {
-      out.nodes[i] = format::Node::make_leaf(0, 0);
-      continue;
-    }
-    const format::Node node = in[order[i]];
-    out.nodes[i] = node.is_leaf() ? node : format::Node::make_inner(node.axis(), node.split, new_index[node.first_child()]);
-  }
-  return out;
+  return marked_copy(in, order, new_index);
 }
 
 }  // namespace kdt::tracer

@@ -4,7 +4,8 @@
 // reads one new line per level once it is past the top levels. The traversal core reads it
 // unchanged: any order works whose sibling pairs are adjacent, with the root at 0
 // (spec/FORMAT.md). Built in memory; the file does not change, nor do leaves (their references
-// and triangles stay put).
+// and triangles stay put). Inner nodes are re-encoded with marks for their empty children
+// (tracer/core/node_children.h; TreeRef::marked_children), which the lane kernels need.
 //
 // Why: once a tree outgrows the caches, most node visits deep in the tree wait on memory, and a
 // line that serves two or three levels of a ray's descent instead of one saves some of those
@@ -34,7 +35,13 @@ struct NodeLines {
   std::span<const format::Node> span() const { return {nodes.get(), count}; }
 };
 
-// TREE's nodes in cache-line treelets. TREE must have been validated (format reader).
+// TREE's nodes in cache-line treelets, children marked. TREE must have been validated (format
+// reader) and hold the file's nodes. Empty (count 0) if the copy would exceed kMaxMarkedNodes:
+// the caller then traces the file's nodes.
 NodeLines make_node_lines(const TreeRef& tree);
+
+// TREE's nodes in the file's order, children marked (for the lane kernels, which read only marked
+// nodes, when asked for the file's order). Empty if TREE has more than kMaxMarkedNodes nodes.
+NodeLines mark_children_in_file_order(const TreeRef& tree);
 
 }  // namespace kdt::tracer

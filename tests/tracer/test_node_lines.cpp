@@ -1,17 +1,20 @@
 // The nodes in cache-line treelets (tracer/node_lines.h): the same tree, renumbered. Every node of
 // the file is reachable exactly once, sibling pairs stay adjacent and never straddle a line, the
-// leaves are the file's, and a ray's descent crosses fewer lines than in the file's order. (That
+// leaves are the file's, every inner node's marks say which of its children are empty leaves
+// (tracer/core/node_children.h), and a ray's descent crosses fewer lines than in the file's order. (That
 // tracing on them gives the file order's hits bit for bit is checked by every reference test,
 // tests/tracer/trace_helpers.h.)
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <stdexcept>
 #include <tuple>
 #include <vector>
 
 #include "builder/build.h"
 #include "test_meshes.h"
 #include "trace_helpers.h"
+#include "tracer/core/node_children.h"
 #include "tracer/node_lines.h"
 
 using namespace kdt;
@@ -21,55 +24,72 @@ namespace {
 
 using LeafKey = std::tuple<uint32_t, uint32_t, uint32_t>;  // depth, first_ref, count
 
-// The leaves reachable from node 0 of NODES, with their depths, sorted; counts the inner nodes.
-std::vector<LeafKey> leaves_of(const format::Node* nodes, size_t count, size_t& inner, size_t& bad_pairs) {
-  std::vector<LeafKey> leaves;
+struct Walk {
+  std::vector<LeafKey> leaves;  // sorted
+  size_t inner = 0, bad_pairs = 0;
+  size_t wrong_marks = 0;  // inner nodes whose marks for empty children are not what the children are
+};
+
+// The leaves reachable from node 0 of TREE (TREE.node_count nodes, marked or not), with their depths.
+Walk walk(const tracer::TreeRef& tree) {
+  Walk w;
   std::vector<std::pair<uint32_t, uint32_t>> todo{{0u, 0u}};
-  inner = bad_pairs = 0;
   while (!todo.empty()) {
     const auto [i, depth] = todo.back();
     todo.pop_back();
-    const format::Node node = nodes[i];
+    const format::Node node = tree.nodes[i];
     if (node.is_leaf()) {
-      leaves.emplace_back(depth, node.first_ref, node.ref_count());
+      w.leaves.emplace_back(depth, node.first_ref, node.ref_count());
       continue;
     }
-    ++inner;
-    const uint32_t c = node.first_child();
-    if (c + 1 >= count) {
-      ++bad_pairs;
+    ++w.inner;
+    const uint32_t c = tracer::first_child_of(tree, node);
+    if (c + 1 >= tree.node_count) {
+      ++w.bad_pairs;
       continue;
     }
+    const tracer::EmptyChildren marks = tracer::empty_children(tree, node, c);
+    if (marks.below != tracer::is_empty_leaf(tree.nodes[c]) || marks.above != tracer::is_empty_leaf(tree.nodes[c + 1]))
+      ++w.wrong_marks;
     todo.emplace_back(c, depth + 1);
     todo.emplace_back(c + 1, depth + 1);
   }
-  std::sort(leaves.begin(), leaves.end());
-  return leaves;
+  std::sort(w.leaves.begin(), w.leaves.end());
+  return w;
+}
+
+// TREE's nodes replaced by COPY (marked).
+tracer::TreeRef on_copy(tracer::TreeRef tree, const tracer::NodeLines& copy) {
+  tree.nodes = copy.nodes.get();
+  tree.node_count = uint32_t(copy.count);
+  tree.marked_children = true;
+  return tree;
 }
 
 // Distinct 64-byte lines read on the way from the root to each leaf below node I, summed over
 // the leaves (LINES: those read on the way to I, the deepest last).
-void sum_lines_per_path(const format::Node* nodes, uint32_t i, std::vector<uint32_t>& lines, double& sum,
+void sum_lines_per_path(const tracer::TreeRef& tree, uint32_t i, std::vector<uint32_t>& lines, double& sum,
                         size_t& paths) {
   const uint32_t line = i / 8;
   const bool new_line = std::find(lines.begin(), lines.end(), line) == lines.end();
   if (new_line) lines.push_back(line);
-  if (nodes[i].is_leaf()) {
+  if (tree.nodes[i].is_leaf()) {
     sum += double(lines.size());
     ++paths;
   } else {
-    sum_lines_per_path(nodes, nodes[i].first_child(), lines, sum, paths);
-    sum_lines_per_path(nodes, nodes[i].first_child() + 1, lines, sum, paths);
+    const uint32_t c = tracer::first_child_of(tree, tree.nodes[i]);
+    sum_lines_per_path(tree, c, lines, sum, paths);
+    sum_lines_per_path(tree, c + 1, lines, sum, paths);
   }
   if (new_line) lines.pop_back();
 }
 
 // Mean number of distinct 64-byte lines read on the way from the root to a leaf.
-double mean_lines_per_path(const format::Node* nodes) {
+double mean_lines_per_path(const tracer::TreeRef& tree) {
   std::vector<uint32_t> lines;
   double sum = 0;
   size_t paths = 0;
-  sum_lines_per_path(nodes, 0, lines, sum, paths);
+  sum_lines_per_path(tree, 0, lines, sum, paths);
   return sum / double(paths);
 }
 
@@ -84,22 +104,28 @@ TEST_CASE("node lines hold the file's tree, pairs adjacent and within a line", "
       const tracer::NodeLines lines = tracer::make_node_lines(ref);
       CHECK(lines.count % 8 == 0);
       CHECK(reinterpret_cast<uintptr_t>(lines.nodes.get()) % 64 == 0);
-      size_t file_inner = 0, line_inner = 0, bad = 0;
-      const auto file_leaves = leaves_of(tree.nodes.data(), tree.nodes.size(), file_inner, bad);
-      REQUIRE(bad == 0);
-      const auto line_leaves = leaves_of(lines.nodes.get(), lines.count, line_inner, bad);
-      CHECK(bad == 0);
-      CHECK(line_inner == file_inner);
-      CHECK(line_leaves == file_leaves);  // same leaves at the same depths: the same tree
-      CHECK(file_inner + file_leaves.size() == tree.nodes.size());
+      const tracer::TreeRef treelets = on_copy(ref, lines);
+      const Walk file = walk(ref), line = walk(treelets);
+      REQUIRE(file.bad_pairs == 0);
+      CHECK(line.bad_pairs == 0);
+      CHECK(line.wrong_marks == 0);
+      CHECK(line.inner == file.inner);
+      CHECK(line.leaves == file.leaves);  // same leaves at the same depths: the same tree
+      CHECK(file.inner + file.leaves.size() == tree.nodes.size());
       // Pairs start at even positions, so a pair never straddles a 64-byte line.
-      size_t odd = 0;
-      for (size_t i = 0; i < lines.count; ++i)
-        if (!lines.nodes[i].is_leaf() && lines.nodes[i].first_child() % 2 != 0) ++odd;
+      size_t odd = 0, empty_marks = 0;
+      for (size_t i = 0; i < lines.count; ++i) {
+        const format::Node n = lines.nodes[i];
+        if (n.is_leaf()) continue;
+        if (tracer::first_child_of(treelets, n) % 2 != 0) ++odd;
+        const auto marks = tracer::empty_children(treelets, n, tracer::first_child_of(treelets, n));
+        empty_marks += size_t(marks.below) + size_t(marks.above);
+      }
       CHECK(odd == 0);
+      CHECK(empty_marks > 0);  // these trees have empty leaves: the marks are not all clear
       CHECK(lines.count <= tree.nodes.size() * 2);  // padding stays bounded
-      const double file_lines = mean_lines_per_path(tree.nodes.data());
-      const double treelet_lines = mean_lines_per_path(lines.nodes.get());
+      const double file_lines = mean_lines_per_path(ref);
+      const double treelet_lines = mean_lines_per_path(treelets);
       INFO("lines per root-to-leaf path: file order " << file_lines << ", treelets " << treelet_lines);
       CHECK(treelet_lines < 0.7 * file_lines);
     }
@@ -116,4 +142,26 @@ TEST_CASE("a tree that is a single leaf has a single line", "[tracer][node_lines
   REQUIRE(lines.count == 8);
   CHECK(lines.nodes[0].is_leaf());
   CHECK(lines.nodes[0].ref_count() == 0);
+}
+
+TEST_CASE("the file's order with children marked is the file's tree", "[tracer][node_lines]") {
+  const auto soup = builder::load_mesh(mesh_path("teapot.ply"));
+  const auto tree = builder::build_tree(soup, {});
+  const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
+  const tracer::NodeLines marked = tracer::mark_children_in_file_order(ref);
+  REQUIRE(marked.count == tree.nodes.size());
+  const tracer::TreeRef copy = on_copy(ref, marked);
+  size_t moved = 0;
+  for (size_t i = 0; i < marked.count; ++i) {
+    const format::Node a = tree.nodes[i], b = marked.nodes[i];
+    const bool same = a.is_leaf() ? b.bits == a.bits && b.first_ref == a.first_ref
+                                  : !b.is_leaf() && b.axis() == a.axis() && b.split == a.split &&
+                                        tracer::first_child_of(copy, b) == a.first_child();
+    if (!same) ++moved;
+  }
+  CHECK(moved == 0);
+  const Walk file = walk(ref), walked = walk(copy);
+  CHECK(walked.wrong_marks == 0);
+  CHECK(walked.leaves == file.leaves);
+  CHECK_THROWS_AS(tracer::make_node_lines(copy), std::invalid_argument);  // a marked copy is not the file's
 }

@@ -5,6 +5,7 @@
 // adds what those do not vary.) A kernel this CPU lacks is skipped with a warning.
 #include <catch2/catch.hpp>
 
+#include <stdexcept>
 #include <vector>
 
 #include "builder/build.h"
@@ -13,6 +14,7 @@
 #include "trace_helpers.h"
 #include "tracer/cpu/avx2_tracer.h"
 #include "tracer/cpu/avx512_tracer.h"
+#include "tracer/node_lines.h"
 
 using namespace kdt;
 using namespace kdt::test;
@@ -66,8 +68,20 @@ TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][
         tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
         REQUIRE(tracer::leaves_disjoint(ref));
         const tracer::LeafBlocks leaf_blocks = tracer::make_leaf_blocks(ref);
+        // The kernels read nodes with their children marked (tracer/core/node_children.h).
+        const tracer::NodeLines marked = tracer::mark_children_in_file_order(ref);
+        tracer::TreeRef marked_ref = ref;
+        marked_ref.nodes = marked.nodes.get();
+        marked_ref.marked_children = true;
+        {
+          std::vector<tracer::Hit> hits(8);
+          const auto rays = rays_from_outside(tree.scene, hits.size(), 30);
+          CHECK_THROWS_AS(wide.trace_range(ref, rays.data(), hits.data(), rays.size(), tracer::Query::kClosest,
+                                           tracer::LeafWait::kOff, nullptr),
+                          std::invalid_argument);
+        }
         for (uint32_t depth : {ref.max_depth, 40u, 100u, 200u}) {  // stacks of 32, 64, 128, 256
-          ref.max_depth = depth;  // a larger stack than the tree needs changes nothing
+          ref.max_depth = marked_ref.max_depth = depth;  // a larger stack than the tree needs changes nothing
           for (const auto& rays : {rays_from_outside(tree.scene, n, 31), rays_from_inside(tree.scene, n, 32),
                                    rays_from_outside(tree.scene, 37, 33)}) {  // 37: lanes idle at the end
             for (const auto q : {tracer::Query::kClosest, tracer::Query::kAny}) {
@@ -79,7 +93,7 @@ TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][
                 for (const tracer::LeafBlocks* blocks : {static_cast<const tracer::LeafBlocks*>(nullptr), &leaf_blocks}) {
                   INFO("leaf wait " << int(wait) << ", leaf blocks " << (blocks ? "on" : "off"));
                   std::vector<tracer::Hit> hits(rays.size());
-                  wide.trace_range(ref, rays.data(), hits.data(), rays.size(), q, wait, blocks);
+                  wide.trace_range(marked_ref, rays.data(), hits.data(), rays.size(), q, wait, blocks);
                   CHECK(differing_hits(scalar, hits) == 0);
                 }
               }

@@ -9,6 +9,7 @@
 #include "format/kdt_file.h"
 #include "reference.h"
 #include "tracer/camera.h"
+#include "tracer/core/trace.h"
 #include "tracer/cpu/avx2_tracer.h"
 #include "tracer/cpu/avx512_tracer.h"
 #include "tracer/cpu/cpu_tracer.h"
@@ -28,18 +29,24 @@ inline size_t differing_hits(const std::vector<tracer::Hit>& a, const std::vecto
   return n;
 }
 
-// The core one ray at a time (the logic the GPU kernel runs). The same rays are traced again on
-// the nodes in cache-line treelets (tracer/node_lines.h), and by each wide kernel this CPU has
-// (AVX-512, AVX2), with leaf blocks on the treelets and without blocks on the file's order; every
-// run must give the same bits, so that every test through here checks every CPU kernel, both
-// leaf tests of the wide ones, and both node orders.
+// The core one ray at a time on the file's own nodes (the logic the GPU kernel runs). The same
+// rays are traced again by the CPU back end on its marked copies of the nodes
+// (tracer/core/node_children.h), in cache-line treelets (tracer/node_lines.h) and in the file's
+// order, and by each wide kernel this CPU has (AVX-512, AVX2), with leaf blocks on the treelets
+// and without blocks on the file's order; every run must give the same bits, so that every test
+// through here checks every CPU kernel, both leaf tests of the wide ones, both node orders, and
+// both node encodings.
 inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::vector<tracer::Ray>& rays,
                                       tracer::Query query = tracer::Query::kClosest) {
   std::vector<tracer::Hit> hits(rays.size());
   const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
-  const auto file_order = tracer::prepare_cpu_tree(ref, tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOff,
-                                                   tracer::NodeOrder::kFile);  // the file as it is
-  tracer::trace_cpu(file_order, rays, hits, query, 0, tracer::CpuKernel::kScalar);
+  REQUIRE_FALSE(ref.marked_children);  // the file as it is, as the GPU reads it with --node-order file
+  tracer::with_stack_size(ref.max_depth, [&](auto stack) {
+    constexpr int kStack = decltype(stack)::value;
+    for (size_t i = 0; i < rays.size(); ++i)
+      hits[i] = query == tracer::Query::kAny ? tracer::trace_ray<tracer::Query::kAny, kStack, false>(ref, rays[i])
+                                             : tracer::trace_ray<tracer::Query::kClosest, kStack, false>(ref, rays[i]);
+  });
   auto check = [&](tracer::CpuKernel kernel, tracer::LeafBlocksMode blocks, tracer::NodeOrder order) {
     const auto prepared = tracer::prepare_cpu_tree(ref, kernel, blocks, order);
     std::vector<tracer::Hit> again(rays.size());
@@ -50,6 +57,7 @@ inline std::vector<tracer::Hit> trace(const format::TreeData& tree, const std::v
     REQUIRE(differing_hits(hits, again) == 0);
   };
   check(tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOff, tracer::NodeOrder::kLines);
+  check(tracer::CpuKernel::kScalar, tracer::LeafBlocksMode::kOff, tracer::NodeOrder::kFile);
   for (const auto kernel : {tracer::CpuKernel::kAvx512, tracer::CpuKernel::kAvx2}) {
     if (kernel == tracer::CpuKernel::kAvx512 ? !tracer::avx512_kernel_available() : !tracer::avx2_kernel_available())
       continue;

@@ -1,5 +1,5 @@
 // The core's entry: one ray through one tree with the stack traversal and the Plücker test.
-// CPU threads and the CUDA kernel both call trace_ray<Q, kStack>; pick kStack with
+// CPU threads and the CUDA kernel both call trace_ray<Q, kStack, kMarked>; pick kStack with
 // stack_size_for() / with_stack_size() from the tree's recorded maximum depth.
 #pragma once
 
@@ -14,12 +14,13 @@
 
 namespace kdt::tracer {
 
-template <Query Q, int kStack>
+// kMarked must be TREE.marked_children (traverse_stack).
+template <Query Q, int kStack, bool kMarked>
 KDT_HD Hit trace_ray(const TreeRef& tree, const Ray& ray) {
   const PreparedRay prepared = prepare_ray(ray);
   const PluckerIntersector isect(tree, prepared);
   typename QueryFor<Q>::type query(ray.tmin, ray.tmax);
-  traverse_stack<kStack>(tree, prepared, isect, query);
+  traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
   return query.result(tree);
 }
 

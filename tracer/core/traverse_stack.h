@@ -5,13 +5,18 @@
 // Children are ordered by the sign of the direction on the split axis (near child first), which
 // keeps the interval logic right for origins on either side of, or on, the plane. The plane
 // belongs to both children: a split at exactly the entry or exit distance visits both, and a ray
-// lying in the plane (direction component +-0) visits both.
+// lying in the plane (direction component +-0) visits both. Of two children on the path, an
+// empty leaf is skipped (node_children.h): it holds nothing to test, so the ray goes to the other
+// child with its part of the interval and pushes nothing. (Visited, an empty cell only ends a ray
+// whose hit lies before its exit, which the next cell's end test does as well, up to the split
+// slack; on the 27 benchmark sets the hits stayed identical: bench/RESULTS.md.)
 #pragma once
 
 #include <cstdint>
 
 #include "tracer/core/intersection.h"
 #include "tracer/core/loads.h"
+#include "tracer/core/node_children.h"
 #include "tracer/core/ray_setup.h"
 #include "tracer/core/slab.h"
 #include "tracer/core/tree_ref.h"
@@ -53,7 +58,9 @@ KDT_HD bool test_leaf(const TreeRef& tree, format::Node leaf, const Intersector&
 // Traverses TREE with RAY (prepared), testing leaves with ISECT and feeding QUERY.
 // kStack must be at least the tree's max_depth (each level pushes at most one entry); a deeper
 // tree (impossible for a validated file) loses the overflowing far children, never memory.
-template <int kStack, class Intersector, class QueryState>
+// kMarked must be TREE.marked_children: a template argument, so that the loop does not test it
+// (read from the TreeRef at every step, it cost the scalar kernel 10-19% on 2 Zen 2 cores).
+template <int kStack, bool kMarked, class Intersector, class QueryState>
 KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const Intersector& isect,
                            QueryState& query) {
   if (!ray.valid) return;
@@ -73,15 +80,16 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
       const uint32_t axis = node.axis();
       const float split = node.split;
       const float o = ray.o[int(axis)];
-      const uint32_t below = node.first_child(), above = below + 1;
+      const uint32_t below = first_child_of<kMarked>(node), above = below + 1;
       if (select_axis(ray.parallel, axis)) {
         if (o < split) {
           node_index = below;
         } else if (o > split) {
           node_index = above;
         } else {  // in the plane: both children hold part of the ray's path
-          if (sp < kStack) stack[sp++] = StackEntry{above, t0, t1};
-          node_index = below;
+          const EmptyChildren empty = empty_children<kMarked>(tree.nodes, node, below);
+          if (!empty.below && !empty.above && sp < kStack) stack[sp++] = StackEntry{above, t0, t1};
+          node_index = empty.below ? above : below;
         }
       } else {
         const float inv_d = select_axis(ray.inv_d, axis);
@@ -95,9 +103,14 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
         } else if (t_split + delta < t0) {
           node_index = far_child;
         } else {
-          if (sp < kStack) stack[sp++] = StackEntry{far_child, max_f(t0, t_split - delta), t1};
-          node_index = near_child;
-          t1 = min_f(t1, t_split + delta);
+          const EmptyChildren empty = empty_children<kMarked>(tree.nodes, node, below);
+          const bool near_empty = positive ? empty.below : empty.above;
+          const bool far_empty = positive ? empty.above : empty.below;
+          const float far_t0 = max_f(t0, t_split - delta);
+          if (!(near_empty || far_empty) && sp < kStack) stack[sp++] = StackEntry{far_child, far_t0, t1};
+          node_index = near_empty ? far_child : near_child;
+          t0 = near_empty ? far_t0 : t0;
+          t1 = near_empty ? t1 : min_f(t1, t_split + delta);
         }
       }
       node = load_node(&tree.nodes[node_index]);

@@ -19,6 +19,9 @@ struct TreeRef {
   uint32_t max_depth = 0;
   // Section sizes (elements), for back ends that adapt to the tree's footprint; the core ignores them.
   uint32_t node_count = 0, ref_count = 0, triangle_count = 0;
+  // False: NODES are the file's. True: a tracer's copy whose inner nodes also say which of their
+  // children are empty leaves (tracer/core/node_children.h, tracer/node_lines.h).
+  bool marked_children = false;
 
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids ? face_ids[record] : record; }
 };

@@ -361,7 +361,12 @@ template <class Q, int kStack>
   const __m256 parallel = _mm256_and_ps(on_axis(lanes.parallel), as_ps(inner));
   const __m256 crossing = _mm256_andnot_ps(parallel, as_ps(inner));
   const __m256 split = _mm256_castsi256_ps(lo);
-  const __m256i below = _mm256_srli_epi32(hi, 2), above = _mm256_add_epi32(below, one);
+  const __m256i below = _mm256_srli_epi32(hi, 4), above = _mm256_add_epi32(below, one);  // node_children.h
+  auto marked = [&](uint32_t bit) __attribute__((always_inline)) {
+    const __m256i b = _mm256_set1_epi32(int(bit));
+    return _mm256_cmpeq_epi32(_mm256_and_si256(hi, b), b);
+  };
+  const __m256i empty_below = marked(kBelowEmptyBit), empty_above = marked(kAboveEmptyBit);
   const __m256 t0 = _mm256_load_ps(lanes.t0), t1 = _mm256_load_ps(lanes.t1);
 
   // Crossing lanes: t_split, its slack, near/far by the direction's sign.
@@ -371,6 +376,8 @@ template <class Q, int kStack>
   const __m256i positive = as_si(_mm256_cmp_ps(inv_d, _mm256_setzero_ps(), _CMP_GT_OQ));
   const __m256i near_child = blend(above, below, positive);
   const __m256i far_child = blend(below, above, positive);
+  const __m256 near_empty = as_ps(blend(empty_above, empty_below, positive));
+  const __m256 far_empty = as_ps(blend(empty_below, empty_above, positive));
   const __m256 near_only = _mm256_cmp_ps(split_lo, t1, _CMP_GT_OQ);
   const __m256 far_only = _mm256_andnot_ps(near_only, _mm256_cmp_ps(split_hi, t0, _CMP_LT_OQ));
   const __m256 both = _mm256_andnot_ps(_mm256_or_ps(near_only, far_only), crossing);  // crossing lanes only
@@ -378,11 +385,17 @@ template <class Q, int kStack>
   const __m256 origin_above = _mm256_cmp_ps(o, split, _CMP_GT_OQ);
   const __m256 in_plane = _mm256_andnot_ps(_mm256_or_ps(_mm256_cmp_ps(o, split, _CMP_LT_OQ), origin_above), parallel);
 
-  __m256i next = blend(near_child, far_child, as_si(far_only));
-  next = blend(next, blend(below, above, as_si(origin_above)), as_si(parallel));
+  // Of two children on the path, an empty one is skipped, and nothing is pushed.
+  const __m256 skip_near = _mm256_and_ps(both, near_empty);  // straight to the far child
+  const __m256 plane_skip_below = _mm256_and_ps(in_plane, as_ps(empty_below));
+  const __m256 push_both = _mm256_andnot_ps(_mm256_or_ps(near_empty, far_empty), both);
+  const __m256 push_plane = _mm256_andnot_ps(as_ps(_mm256_or_si256(empty_below, empty_above)), in_plane);
+
+  __m256i next = blend(near_child, far_child, as_si(_mm256_or_ps(far_only, skip_near)));
+  next = blend(next, blend(below, above, as_si(_mm256_or_ps(origin_above, plane_skip_below))), as_si(parallel));
   const __m256i sp = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.sp));
   const __m256i room = _mm256_cmpgt_epi32(_mm256_set1_epi32(kStack), sp);
-  const __m256i push = _mm256_and_si256(room, as_si(_mm256_or_ps(both, in_plane)));
+  const __m256i push = _mm256_and_si256(room, as_si(_mm256_or_ps(push_both, push_plane)));
   // Every lane writes its free slot sp: only the pushing lanes then count it (sp + 1), so the
   // others' writes land above their stack tops. No loop over the pushing lanes: its trip count
   // is unpredictable. Each lane's entry (node, t0, t1) is one 16-byte store: 8 stores a step
@@ -409,7 +422,8 @@ template <class Q, int kStack>
   }
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.sp), _mm256_sub_epi32(sp, push));  // push lanes are -1
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes.node), blend(node, next, inner));
-  _mm256_store_ps(lanes.t1, blend(t1, _mm256_min_ps(t1, split_hi), both));
+  _mm256_store_ps(lanes.t0, blend(t0, _mm256_max_ps(t0, split_lo), skip_near));
+  _mm256_store_ps(lanes.t1, blend(t1, _mm256_min_ps(t1, split_hi), _mm256_andnot_ps(skip_near, both)));
 }
 
 // kGroups groups of 8 lanes, stepped in turn: each round first issues every group's node loads,
@@ -549,6 +563,7 @@ constexpr size_t kWaitForLeavesBytes = size_t(KDT_AVX2_WAIT_BYTES_MB) << 20;
 
 void trace_range_avx2(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
                       LeafWait leaf_wait, const LeafBlocks* blocks) {
+  if (!tree.marked_children) throw std::invalid_argument("trace_range_avx2: the nodes must be marked (node_children.h)");
   constexpr int kGroups = KDT_AVX2_GROUPS;
   const size_t leaf_bytes =
       size_t(tree.triangle_count) * sizeof(format::TriangleRecord) + size_t(tree.ref_count) * sizeof(uint32_t);

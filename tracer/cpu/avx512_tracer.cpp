@@ -297,7 +297,9 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
   const auto parallel = __mmask16(inner & ((x & lanes.parallel[0]) | (y & lanes.parallel[1]) | (z & lanes.parallel[2])));
   const auto crossing = __mmask16(inner & ~parallel);
   const __m512 split = _mm512_castsi512_ps(lo);
-  const __m512i below = _mm512_srli_epi32(hi, 2), above = _mm512_add_epi32(below, one);
+  const __m512i below = _mm512_srli_epi32(hi, 4), above = _mm512_add_epi32(below, one);  // node_children.h
+  const __mmask16 empty_below = _mm512_test_epi32_mask(hi, _mm512_set1_epi32(int(kBelowEmptyBit)));
+  const __mmask16 empty_above = _mm512_test_epi32_mask(hi, _mm512_set1_epi32(int(kAboveEmptyBit)));
   const __m512 t0 = _mm512_load_ps(lanes.t0), t1 = _mm512_load_ps(lanes.t1);
 
   // Crossing lanes: t_split, its slack, near/far by the direction's sign.
@@ -307,6 +309,8 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
   const __mmask16 positive = _mm512_cmp_ps_mask(inv_d, _mm512_setzero_ps(), _CMP_GT_OQ);
   const __m512i near_child = _mm512_mask_blend_epi32(positive, above, below);
   const __m512i far_child = _mm512_mask_blend_epi32(positive, below, above);
+  const auto near_empty = __mmask16((positive & empty_below) | (~positive & empty_above));
+  const auto far_empty = __mmask16((positive & empty_above) | (~positive & empty_below));
   const __mmask16 near_only = _mm512_cmp_ps_mask(split_lo, t1, _CMP_GT_OQ);
   const auto far_only = __mmask16(_mm512_cmp_ps_mask(split_hi, t0, _CMP_LT_OQ) & ~near_only);
   const auto both = __mmask16(~(near_only | far_only));
@@ -315,11 +319,16 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
   const __mmask16 origin_above = _mm512_cmp_ps_mask(o, split, _CMP_GT_OQ);
   const auto in_plane = __mmask16(~(origin_below | origin_above));
 
-  __m512i next = _mm512_mask_blend_epi32(far_only, near_child, far_child);
-  next = _mm512_mask_blend_epi32(parallel, next, _mm512_mask_blend_epi32(origin_above, below, above));
+  // Of two children on the path, an empty one is skipped, and nothing is pushed.
+  const auto skip_near = __mmask16(crossing & both & near_empty);  // straight to the far child
+  const auto plane_skip_below = __mmask16(in_plane & empty_below);
+  __m512i next = _mm512_mask_blend_epi32(__mmask16(far_only | skip_near), near_child, far_child);
+  next = _mm512_mask_blend_epi32(parallel, next,
+                                 _mm512_mask_blend_epi32(__mmask16(origin_above | plane_skip_below), below, above));
   const __m512i sp = _mm512_load_si512(lanes.sp);
   const __mmask16 room = _mm512_cmplt_epi32_mask(sp, _mm512_set1_epi32(kStack));
-  const auto push = __mmask16(room & ((crossing & both) | (parallel & in_plane)));
+  const auto push = __mmask16(room & ((crossing & both & ~(near_empty | far_empty)) |
+                                      (parallel & in_plane & ~(empty_below | empty_above))));
   if (push) {
     const __m512i push_node = _mm512_mask_blend_epi32(parallel, far_child, above);
     const __m512 push_t0 = _mm512_mask_blend_ps(parallel, _mm512_max_ps(t0, split_lo), t0);
@@ -339,7 +348,8 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
     _mm512_store_si512(lanes.sp, _mm512_mask_add_epi32(sp, push, sp, one));
   }
   _mm512_store_si512(lanes.node, _mm512_mask_blend_epi32(inner, node, next));
-  _mm512_store_ps(lanes.t1, _mm512_mask_blend_ps(__mmask16(crossing & both), t1, _mm512_min_ps(t1, split_hi)));
+  _mm512_store_ps(lanes.t0, _mm512_mask_blend_ps(skip_near, t0, _mm512_max_ps(t0, split_lo)));
+  _mm512_store_ps(lanes.t1, _mm512_mask_blend_ps(__mmask16(crossing & both & ~skip_near), t1, _mm512_min_ps(t1, split_hi)));
 }
 
 // Three groups of 16 lanes, stepped in turn: each round first issues every group's node gathers,
@@ -480,6 +490,7 @@ constexpr size_t kWaitForLeavesBytes = size_t(64) << 20;
 
 void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
                         LeafWait leaf_wait, const LeafBlocks* blocks) {
+  if (!tree.marked_children) throw std::invalid_argument("trace_range_avx512: the nodes must be marked (node_children.h)");
   const size_t leaf_bytes =
       size_t(tree.triangle_count) * sizeof(format::TriangleRecord) + size_t(tree.ref_count) * sizeof(uint32_t);
   const bool wait = leaf_wait == LeafWait::kOn || (leaf_wait == LeafWait::kBySize && leaf_bytes >= kWaitForLeavesBytes);

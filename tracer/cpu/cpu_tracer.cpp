@@ -36,7 +36,11 @@ constexpr double kSwitchMargin = 1.08;
 
 template <Query Q, int kStack>
 void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
-  for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack>(tree, rays[i]);
+  if (tree.marked_children) {
+    for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack, true>(tree, rays[i]);
+  } else {
+    for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack, false>(tree, rays[i]);
+  }
 }
 
 // Whether the lane kernel that KERNEL (resolved) runs is the AVX-512 one: unless asked for AVX2,
@@ -47,6 +51,7 @@ template <Query Q>
 void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit> hits, int threads,
                CpuKernel kernel) {
   const TreeRef& tree = prepared.ref;
+  if (!tree.marked_children) kernel = CpuKernel::kScalar;  // the lane kernels read marked nodes only
   const LeafBlocks* blocks = prepared.blocked ? &prepared.blocks : nullptr;
   const auto wide_range = lanes_are_avx512(kernel) ? trace_range_avx512 : trace_range_avx2;
   with_stack_size(tree.max_depth, [&](auto stack_size) {
@@ -132,12 +137,17 @@ const char* cpu_kernel_name(CpuKernel kernel) {
 CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode blocks, NodeOrder order) {
   CpuTree prepared;
   prepared.ref = tree;
-  if (order == NodeOrder::kLines) {
-    prepared.lines = make_node_lines(tree);
-    prepared.ref.nodes = prepared.lines.nodes.get();
-    prepared.ref.node_count = uint32_t(prepared.lines.count);
-  }
   const CpuKernel resolved = resolve_cpu_kernel(kernel);
+  // Every kernel reads the nodes with their children marked (tracer/core/node_children.h): the
+  // lane kernels need it, and the scalar kernel is faster for it (bench/RESULTS.md).
+  if (!tree.marked_children) {
+    prepared.lines = order == NodeOrder::kLines ? make_node_lines(tree) : mark_children_in_file_order(tree);
+    if (prepared.lines.count > 0) {  // else too many nodes to mark: the file's, with the scalar kernel
+      prepared.ref.nodes = prepared.lines.nodes.get();
+      prepared.ref.node_count = uint32_t(prepared.lines.count);
+      prepared.ref.marked_children = true;
+    }
+  }
   if (resolved == CpuKernel::kScalar) return prepared;  // only the lane kernels read blocks
   const bool blocks_pay = lanes_are_avx512(resolved) || !avx2_splits_vectors();
   prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && blocks_pay &&

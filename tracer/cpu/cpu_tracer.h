@@ -41,7 +41,7 @@ struct CpuTree {
   TreeRef ref;
   LeafBlocks blocks;
   bool blocked = false;  // blocks built: the wide kernel tests leaves on them
-  NodeLines lines;       // NodeOrder::kLines: ref.nodes points into it
+  NodeLines lines;       // the marked copy that ref.nodes points into (empty: ref.nodes are the file's)
 };
 
 // Whether a lane kernel gets leaf blocks. By size: for the AVX-512 kernel, and for the AVX2 one
@@ -59,6 +59,9 @@ inline constexpr size_t kLeafBlocksMaxBytes = size_t(256) << 20;
 // ORDER kLines (the default, as on the GPU): the kernels read the nodes in cache-line treelets
 // (tracer/node_lines.h): on 2 Zen 1 cores 1.0-1.2x with the scalar kernel, most on the larger
 // trees' incoherent rays; it takes 0.26 s for the dragon's 3.1M nodes (bench/RESULTS.md).
+// ORDER kFile: a copy in the file's order. Either copy has the children marked
+// (tracer/core/node_children.h). A tree too large to mark (more than kMaxMarkedNodes nodes) is
+// traced on the file's own nodes by the scalar kernel, whatever KERNEL says.
 CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAuto,
                          LeafBlocksMode blocks = LeafBlocksMode::kBySize, NodeOrder order = NodeOrder::kLines);
 

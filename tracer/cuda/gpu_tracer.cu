@@ -179,6 +179,7 @@ GpuTracer::GpuTracer(int device, const format::TreeView& tree, GpuTracerOptions 
 
   m.ref = make_tree_ref(tree, m.nodes.as<format::Node>(), m.leaf_refs.as<uint32_t>(),
                         m.triangles.as<format::TriangleRecord>(), m.face_ids.as<uint32_t>());
+  m.ref.marked_children = !options.nodes.empty();
 }
 
 GpuTracer::~GpuTracer() = default;

@@ -71,8 +71,9 @@ PinholeCamera make_pinhole(const Camera& camera);
 
 struct GpuTracerOptions {
   size_t batch_rays = size_t{1} << 21;  // rays per streamed batch (two batches in flight)
-  // Nodes to upload in place of the file's: the same tree renumbered (tracer/cpu/node_lines.h).
-  // Empty: the file's own. Must outlive the constructor call only.
+  // Nodes to upload in place of the file's: the same tree renumbered, children marked
+  // (tracer/node_lines.h, tracer/core/node_children.h). Empty: the file's own. Must outlive the
+  // constructor call only.
   std::span<const format::Node> nodes;
 };
 

@@ -3,6 +3,8 @@
 // everything; this file only gets each thread its ray and stores its hit.
 #include "tracer/cuda/trace_kernel.h"
 
+#include <type_traits>
+
 #include "tracer/core/trace.h"
 #include "tracer/cuda/cuda_check.h"
 
@@ -43,12 +45,12 @@ struct CameraRays {
 
 // 128 threads a block, at least 8 blocks an SM: caps registers at 64 so that 1024 threads (half
 // the SM's maximum) stay resident to hide the latency of the dependent node/triangle loads.
-template <Query Q, int kStack, class Source>
+template <Query Q, int kStack, bool kMarked, class Source>
 __global__ void __launch_bounds__(kTraceBlock, 8)
     trace_kernel(const TreeRef tree, const Source source, Hit* __restrict__ hits, uint32_t count) {
   const uint32_t i = blockIdx.x * uint32_t(kTraceBlock) + threadIdx.x;
   if (i >= count) return;
-  const Hit h = trace_ray<Q, kStack>(tree, source(i));
+  const Hit h = trace_ray<Q, kStack, kMarked>(tree, source(i));
   reinterpret_cast<float4*>(hits)[i] = make_float4(h.t, __uint_as_float(h.prim), h.u, h.v);
 }
 
@@ -57,13 +59,20 @@ void launch(const TreeRef& tree, const Source& source, Hit* hits, uint32_t count
             cudaStream_t stream) {
   if (count == 0) return;
   const unsigned blocks = (count + unsigned(kTraceBlock) - 1) / unsigned(kTraceBlock);
-  with_stack_size(tree.max_depth, [&](auto stack) {
-    constexpr int kStack = decltype(stack)::value;
-    if (query == Query::kAny)
-      trace_kernel<Query::kAny, kStack, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
-    else
-      trace_kernel<Query::kClosest, kStack, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
-  });
+  auto run = [&](auto marked) {
+    constexpr bool kMarked = decltype(marked)::value;
+    with_stack_size(tree.max_depth, [&](auto stack) {
+      constexpr int kStack = decltype(stack)::value;
+      if (query == Query::kAny)
+        trace_kernel<Query::kAny, kStack, kMarked, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
+      else
+        trace_kernel<Query::kClosest, kStack, kMarked, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
+    });
+  };
+  if (tree.marked_children)
+    run(std::true_type{});
+  else
+    run(std::false_type{});
   KDT_CUDA_CHECK(cudaGetLastError());
 }
 
