@@ -5,7 +5,7 @@
 // unchanged: any order works whose sibling pairs are adjacent, with the root at 0
 // (spec/FORMAT.md). Built in memory; the file does not change, nor do leaves (their references
 // and triangles stay put). Inner nodes are re-encoded with marks for their empty children
-// (tracer/core/node_children.h; TreeRef::marked_children), which the lane kernels need.
+// (tracer/core/node_children.h; TreeRef::marked_children), which the traversal skips.
 //
 // Why: once a tree outgrows the caches, most node visits deep in the tree wait on memory, and a
 // line that serves two or three levels of a ray's descent instead of one saves some of those
@@ -40,8 +40,8 @@ struct NodeLines {
 // the caller then traces the file's nodes.
 NodeLines make_node_lines(const TreeRef& tree);
 
-// TREE's nodes in the file's order, children marked (for the lane kernels, which read only marked
-// nodes, when asked for the file's order). Empty if TREE has more than kMaxMarkedNodes nodes.
+// TREE's nodes in the file's order, children marked (the CPU back end's nodes for the file's
+// order: the lane kernels read only marked nodes). Empty if TREE has more than kMaxMarkedNodes.
 NodeLines mark_children_in_file_order(const TreeRef& tree);
 
 }  // namespace kdt::tracer

@@ -1,9 +1,9 @@
 // The nodes in cache-line treelets (tracer/node_lines.h): the same tree, renumbered. Every node of
 // the file is reachable exactly once, sibling pairs stay adjacent and never straddle a line, the
 // leaves are the file's, every inner node's marks say which of its children are empty leaves
-// (tracer/core/node_children.h), and a ray's descent crosses fewer lines than in the file's order. (That
-// tracing on them gives the file order's hits bit for bit is checked by every reference test,
-// tests/tracer/trace_helpers.h.)
+// (tracer/core/node_children.h), and a ray's descent crosses fewer lines than in the file's
+// order. (That tracing on them gives the file order's hits bit for bit is checked by every
+// reference test, tests/tracer/trace_helpers.h.)
 #include <catch2/catch.hpp>
 
 #include <algorithm>
