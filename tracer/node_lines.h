@@ -44,4 +44,12 @@ NodeLines make_node_lines(const TreeRef& tree);
 // order: the lane kernels read only marked nodes). Empty if TREE has more than kMaxMarkedNodes.
 NodeLines mark_children_in_file_order(const TreeRef& tree);
 
+// TREE traced on MARKED (one of the two copies above, not empty): its nodes, count and encoding.
+inline TreeRef on_marked_nodes(TreeRef tree, const NodeLines& marked) {
+  tree.nodes = marked.nodes.get();
+  tree.node_count = uint32_t(marked.count);
+  tree.marked_children = true;
+  return tree;
+}
+
 }  // namespace kdt::tracer

@@ -58,14 +58,6 @@ Walk walk(const tracer::TreeRef& tree) {
   return w;
 }
 
-// TREE's nodes replaced by COPY (marked).
-tracer::TreeRef on_copy(tracer::TreeRef tree, const tracer::NodeLines& copy) {
-  tree.nodes = copy.nodes.get();
-  tree.node_count = uint32_t(copy.count);
-  tree.marked_children = true;
-  return tree;
-}
-
 // Distinct 64-byte lines read on the way from the root to each leaf below node I, summed over
 // the leaves (LINES: those read on the way to I, the deepest last).
 void sum_lines_per_path(const tracer::TreeRef& tree, uint32_t i, std::vector<uint32_t>& lines, double& sum,
@@ -104,7 +96,7 @@ TEST_CASE("node lines hold the file's tree, pairs adjacent and within a line", "
       const tracer::NodeLines lines = tracer::make_node_lines(ref);
       CHECK(lines.count % 8 == 0);
       CHECK(reinterpret_cast<uintptr_t>(lines.nodes.get()) % 64 == 0);
-      const tracer::TreeRef treelets = on_copy(ref, lines);
+      const tracer::TreeRef treelets = tracer::on_marked_nodes(ref, lines);
       const Walk file = walk(ref), line = walk(treelets);
       REQUIRE(file.bad_pairs == 0);
       CHECK(line.bad_pairs == 0);
@@ -150,7 +142,7 @@ TEST_CASE("the file's order with children marked is the file's tree", "[tracer][
   const tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
   const tracer::NodeLines marked = tracer::mark_children_in_file_order(ref);
   REQUIRE(marked.count == tree.nodes.size());
-  const tracer::TreeRef copy = on_copy(ref, marked);
+  const tracer::TreeRef copy = tracer::on_marked_nodes(ref, marked);
   size_t moved = 0;
   for (size_t i = 0; i < marked.count; ++i) {
     const format::Node a = tree.nodes[i], b = marked.nodes[i];

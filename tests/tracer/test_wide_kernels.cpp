@@ -70,9 +70,7 @@ TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][
         const tracer::LeafBlocks leaf_blocks = tracer::make_leaf_blocks(ref);
         // The kernels read nodes with their children marked (tracer/core/node_children.h).
         const tracer::NodeLines marked = tracer::mark_children_in_file_order(ref);
-        tracer::TreeRef marked_ref = ref;
-        marked_ref.nodes = marked.nodes.get();
-        marked_ref.marked_children = true;
+        tracer::TreeRef marked_ref = tracer::on_marked_nodes(ref, marked);
         {
           std::vector<tracer::Hit> hits(8);
           const auto rays = rays_from_outside(tree.scene, hits.size(), 30);

@@ -15,16 +15,18 @@
 
 namespace kdt::tracer {
 
-// Marked copies hold at most this many nodes (first_child needs 28 bits).
-inline constexpr uint32_t kMaxMarkedNodes = 1u << 28;
+// Where a marked node's first child starts in its word, and the two marks below it.
+inline constexpr uint32_t kMarkedChildShift = 4;
 inline constexpr uint32_t kBelowEmptyBit = 4, kAboveEmptyBit = 8;
+// Marked copies hold at most this many nodes (first_child has 28 bits).
+inline constexpr uint32_t kMaxMarkedNodes = 1u << (32 - kMarkedChildShift);
 
 KDT_HD bool is_empty_leaf(format::Node n) { return n.is_leaf() && n.ref_count() == 0; }
 
 // kMarked: TreeRef::marked_children, as a template argument (see traverse_stack).
 template <bool kMarked>
 KDT_HD uint32_t first_child_of(format::Node inner) {
-  return inner.bits >> (kMarked ? 4 : 2);
+  return inner.bits >> (kMarked ? kMarkedChildShift : 2);
 }
 // The same, reading the encoding from TREE (for walks outside the traversal loop).
 KDT_HD uint32_t first_child_of(const TreeRef& tree, format::Node inner) {
@@ -49,7 +51,7 @@ KDT_HD EmptyChildren empty_children(const TreeRef& tree, format::Node inner, uin
 // INNER (axis, split) with its first child at BELOW, in the marked encoding.
 inline format::Node marked_inner(format::Node inner, uint32_t below, EmptyChildren empty) {
   format::Node n = inner;
-  n.bits = (below << 4) | (empty.above ? kAboveEmptyBit : 0u) | (empty.below ? kBelowEmptyBit : 0u) | inner.axis();
+  n.bits = (below << kMarkedChildShift) | (empty.above ? kAboveEmptyBit : 0u) | (empty.below ? kBelowEmptyBit : 0u) | inner.axis();
   return n;
 }
 

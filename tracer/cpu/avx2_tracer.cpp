@@ -361,7 +361,7 @@ template <class Q, int kStack>
   const __m256 parallel = _mm256_and_ps(on_axis(lanes.parallel), as_ps(inner));
   const __m256 crossing = _mm256_andnot_ps(parallel, as_ps(inner));
   const __m256 split = _mm256_castsi256_ps(lo);
-  const __m256i below = _mm256_srli_epi32(hi, 4), above = _mm256_add_epi32(below, one);  // node_children.h
+  const __m256i below = _mm256_srli_epi32(hi, kMarkedChildShift), above = _mm256_add_epi32(below, one);
   auto marked = [&](uint32_t bit) __attribute__((always_inline)) {
     const __m256i b = _mm256_set1_epi32(int(bit));
     return _mm256_cmpeq_epi32(_mm256_and_si256(hi, b), b);

@@ -297,7 +297,7 @@ void inner_step(Lanes<Q, kStack>& lanes, __mmask16 inner, __m512i node, __m512i 
   const auto parallel = __mmask16(inner & ((x & lanes.parallel[0]) | (y & lanes.parallel[1]) | (z & lanes.parallel[2])));
   const auto crossing = __mmask16(inner & ~parallel);
   const __m512 split = _mm512_castsi512_ps(lo);
-  const __m512i below = _mm512_srli_epi32(hi, 4), above = _mm512_add_epi32(below, one);  // node_children.h
+  const __m512i below = _mm512_srli_epi32(hi, kMarkedChildShift), above = _mm512_add_epi32(below, one);
   const __mmask16 empty_below = _mm512_test_epi32_mask(hi, _mm512_set1_epi32(int(kBelowEmptyBit)));
   const __mmask16 empty_above = _mm512_test_epi32_mask(hi, _mm512_set1_epi32(int(kAboveEmptyBit)));
   const __m512 t0 = _mm512_load_ps(lanes.t0), t1 = _mm512_load_ps(lanes.t1);

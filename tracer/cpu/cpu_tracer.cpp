@@ -142,13 +142,11 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode b
   // lane kernels need it, and the scalar kernel is faster for it (bench/RESULTS.md).
   if (!tree.marked_children) {
     prepared.lines = order == NodeOrder::kLines ? make_node_lines(tree) : mark_children_in_file_order(tree);
-    if (prepared.lines.count > 0) {  // else too many nodes to mark: the file's, with the scalar kernel
-      prepared.ref.nodes = prepared.lines.nodes.get();
-      prepared.ref.node_count = uint32_t(prepared.lines.count);
-      prepared.ref.marked_children = true;
-    }
+    // Else too many nodes to mark: the file's, with the scalar kernel.
+    if (prepared.lines.count > 0) prepared.ref = on_marked_nodes(tree, prepared.lines);
   }
-  if (resolved == CpuKernel::kScalar) return prepared;  // only the lane kernels read blocks
+  // Only the lane kernels read blocks, and only on marked nodes.
+  if (resolved == CpuKernel::kScalar || !prepared.ref.marked_children) return prepared;
   const bool blocks_pay = lanes_are_avx512(resolved) || !avx2_splits_vectors();
   prepared.blocked = (blocks == LeafBlocksMode::kOn || (blocks == LeafBlocksMode::kBySize && blocks_pay &&
                                                         leaf_block_bytes(tree) <= kLeafBlocksMaxBytes)) &&
