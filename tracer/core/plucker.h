@@ -23,6 +23,16 @@ class PluckerIntersector {
   KDT_HD PluckerIntersector(const TreeRef& tree, const PreparedRay& ray)
       : o_(make_vec3(ray.o) - make_vec3(tree.frame_origin)), d_(make_vec3(ray.d)), m_(cross(o_, d_)) {}
 
+  // The intersector of a ray whose line (o - frame_origin, d, moment: 9 floats) was formed
+  // elsewhere with the same operations (the CPU lane kernels' vector set-up).
+  KDT_HD static PluckerIntersector of_line(const float* line) {
+    PluckerIntersector p;
+    p.o_ = make_vec3(line);
+    p.d_ = make_vec3(line + 3);
+    p.m_ = make_vec3(line + 6);
+    return p;
+  }
+
   // Accepts a crossing at t in [tmin, tmax] (inclusive) and fills HIT (record left to the caller).
   KDT_HD bool intersect(const format::TriangleRecord& tri, float tmin, float tmax,
                         Candidate& hit) const {
@@ -57,6 +67,7 @@ class PluckerIntersector {
   static constexpr float kEdgeSlack = 7.62939453125e-06f;
 
  private:
+  PluckerIntersector() = default;
   // Permuted inner product of the ray line (d_, m_) with the edge line (e[0..2], e[3..5]).
   KDT_HD float side(const float* e) const {
     return (d_.x * e[3] + d_.y * e[4] + d_.z * e[5]) + (e[0] * m_.x + e[1] * m_.y + e[2] * m_.z);
