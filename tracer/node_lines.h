@@ -9,8 +9,7 @@
 //
 // Why: once a tree outgrows the caches, most node visits deep in the tree wait on memory, and a
 // line that serves two or three levels of a ray's descent instead of one saves some of those
-// waits: 1.0-1.24x on the CPU (scalar kernel, 2 Zen 1 cores), 1.04-1.07x on an H100
-// (bench/RESULTS.md). It costs about a third more node memory (lines a subtree does not fill
+// waits (bench/LOG.md). It costs about a third more node memory (lines a subtree does not fill
 // stay partly empty).
 #pragma once
 

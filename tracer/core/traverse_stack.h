@@ -9,7 +9,7 @@
 // empty leaf is skipped (node_children.h): it holds nothing to test, so the ray goes to the other
 // child with its part of the interval and pushes nothing. (Visited, an empty cell only ends a ray
 // whose hit lies before its exit, which the next cell's end test does as well, up to the split
-// slack; on the 27 benchmark sets the hits stayed identical: bench/RESULTS.md.)
+// slack.)
 #pragma once
 
 #include <cstdint>
@@ -59,7 +59,7 @@ KDT_HD bool test_leaf(const TreeRef& tree, format::Node leaf, const Intersector&
 // kStack must be at least the tree's max_depth (each level pushes at most one entry); a deeper
 // tree (impossible for a validated file) loses the overflowing far children, never memory.
 // kMarked must be TREE.marked_children: a template argument, so that the loop does not test it
-// (read from the TreeRef at every step, it cost the scalar kernel 10-19% on 2 Zen 2 cores).
+// at every step (which cost the scalar kernel measurably: bench/LOG.md).
 template <int kStack, bool kMarked, class Intersector, class QueryState>
 KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const Intersector& isect,
                            QueryState& query) {

@@ -64,7 +64,7 @@ namespace {
 
 struct Avx2 {
   static constexpr int kLanes = 8;
-  static constexpr int kGroups = 4;  // on Zen 1, 3 groups were 0.8-1.05x of 4 (bench/LOG.md)
+  static constexpr int kGroups = 4;  // 3 were slower (bench/LOG.md)
   using vfloat = vfloat8;
   using vint = vint8;
   using vbool = vbool8;
@@ -93,7 +93,7 @@ struct Avx2 {
   }
 
   // Whole 8-byte nodes by scalar loads, for every lane (idle ones read a stale, real node): they
-  // beat two 4-qword gathers on Zen 1 and Zen 2 (bench/LOG.md).
+  // beat two 4-qword gathers (bench/LOG.md).
   [[gnu::always_inline]] static void fetch_nodes(const long long* nodes, const int32_t* at, unsigned, vint& lo,
                                                  vint& hi) {
     const __m256i halves = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);  // a node pair's low words, then high

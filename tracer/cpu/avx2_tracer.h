@@ -1,13 +1,5 @@
-// The CPU tracer's wide kernel for CPUs without AVX-512: the same lane scheme as avx512_tracer.h
-// in AVX2, 8 lanes per group. The inner-node step of tracer/core/traverse_stack.h runs for all
-// lanes of a group at once (same float operations in the same order, so the same decisions);
-// each lane that reaches a leaf runs the core's leaf code (Plücker test, query, stack pop) in
-// scalar, or, given the tree's leaf blocks (leaf_blocks.h), the same Plücker test on 8 of the
-// leaf's triangles at once; a lane whose ray is done takes the next ray.
-// The hits are bit-identical to trace_ray's (tests/tracer/test_wide_kernels.cpp checks that).
-//
-// Why: one ray at a time, each node visit waits on an unpredictable branch and on a dependent
-// load; several independent rays per step hide both (bench/RESULTS.md has the measurements).
+// The CPU tracer's lane kernel for CPUs without AVX-512: the lane driver (lane_driver.h) in AVX2,
+// 8 lanes per group. The hits are bit-identical to trace_ray's (tests/tracer/test_wide_kernels.cpp).
 #pragma once
 
 #include <cstddef>
@@ -24,8 +16,7 @@ bool avx2_kernel_available();
 
 // True when this CPU executes 256-bit AVX instructions as two 128-bit halves: AMD Zen 1 and Zen+
 // (family 17h below model 30h) and Hygon Dhyana (family 18h). On those the kernel's leaf blocks
-// did not pay (2 Zen 1 cores: 0.8-1.0x); on full-width AVX2 they did (2 Zen 2 cores: 1.1-1.4x,
-// bench/RESULTS.md).
+// do not pay (bench/LOG.md).
 bool avx2_splits_vectors();
 
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx2_kernel_available().

@@ -46,8 +46,7 @@ namespace {
 
 struct Avx512 {
   static constexpr int kLanes = 16;
-  // On the dragon's diffuse rays, 2 Zen 5 cores: 1, 2, 3, 4 groups gave 1.8, 2.2, 2.6, 2.5 Mrays/s.
-  static constexpr int kGroups = 3;
+  static constexpr int kGroups = 3;  // the fastest of 1-4 on the dragon (bench/LOG.md)
   using vfloat = vfloat16;
   using vint = vint16;
   using vbool = vbool16;
@@ -76,7 +75,7 @@ struct Avx512 {
     hi.v = _mm512_permutex2var_epi32(a, odd, b);
   }
 
-  // Scalar stores for the pushing lanes only: 16-lane scatters cost more on Zen.
+  // Scalar stores for the pushing lanes only: 16-lane scatters cost more (bench/LOG.md).
   [[gnu::always_inline]] static void push(StackSlot (*stack)[kLanes], vint sp, vbool push, vint node, vfloat t0, vfloat t1) {
     if (push.bits() == 0) return;
     alignas(64) int32_t node_v[kLanes], sp_v[kLanes];

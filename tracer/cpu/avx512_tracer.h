@@ -1,16 +1,6 @@
-// The CPU tracer's wide kernel: rays in AVX-512 lanes, three groups of 16 per thread stepped in
-// turn (one group's node gathers overlap the others' work). The inner-node step of
-// tracer/core/traverse_stack.h runs for all 16 lanes at once (same float operations in the same
-// order, so the same decisions); each lane that reaches a leaf runs the core's own leaf code
-// (Plücker test, query, stack pop) in scalar, or, given the tree's leaf blocks (leaf_blocks.h),
-// the same Plücker test on 8 of the leaf's triangles at once; a lane whose ray is done takes the
-// next ray.
-// The hits are bit-identical to trace_ray's (tests/tracer/test_avx512_lanes.cpp checks that).
-//
-// Why: one ray at a time, every node visit waits on an unpredictable branch or, branch-free, on
-// a ~25-cycle dependent chain; 16 independent rays per step hide that. Measured on 2 Zen 5 cores:
-// 1.5-1.9x the scalar kernel on incoherent rays of the larger meshes, 0.7-1.1x on primary rays of
-// the small ones (bench/RESULTS.md).
+// The CPU tracer's lane kernel with AVX-512: the lane driver (lane_driver.h) in 16 lanes per
+// group, three groups per thread. The hits are bit-identical to trace_ray's
+// (tests/tracer/test_wide_kernels.cpp).
 #pragma once
 
 #include <cstddef>

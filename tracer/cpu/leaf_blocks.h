@@ -4,9 +4,8 @@
 // a mispredicted branch each, and reads them without going through the reference list. Built in
 // memory from the mapped sections; the file does not change.
 //
-// Why: where rays pass, the non-empty leaves of the default trees hold 3.5-4 references
-// (bunny_res4 and teapot diffuse rays: 1.65 and 1.6 such leaves, 5.7 and 6.8 tests per ray), and
-// the scalar leaf code was the largest cost there (bench/RESULTS.md, 2026-12-16).
+// Why: the non-empty leaves that rays reach hold a few references each, and the scalar leaf code
+// (a mispredicted branch per test) was the largest cost there (bench/LOG.md).
 #pragma once
 
 #include <cstddef>
