@@ -6,6 +6,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -19,6 +21,43 @@
 #include "format/tree_stats.h"
 
 namespace kdt::builder {
+namespace {
+
+// The scales kdt traces exactly enough (spec/BUILD.md, "Scale limits"): coordinates up to 2^120
+// in magnitude, so that sums and differences of two stay finite with room for a ray's terms, and
+// a box at least 2^-100 across, so that node boxes and split distances stay far above the
+// subnormal floats, whose fixed absolute rounding the traversal's relative slacks do not cover.
+constexpr int kMaxCoordinateLog2 = 120, kMinExtentLog2 = -100;
+
+void check_scale_limits(const Box3f& box, const std::string& name) {
+  double extent = 0;
+  for (int k = 0; k < 3; ++k) {
+    for (const float c : {box.lo[k], box.hi[k]})
+      if (std::fabs(c) > std::ldexp(1.0, kMaxCoordinateLog2))
+        throw InputError(name + ": a coordinate of " + std::to_string(c) + " is beyond kdt's limit of 2^" +
+                         std::to_string(kMaxCoordinateLog2) + " (about 1.3e36) in magnitude; scale the mesh down");
+    extent = std::max(extent, double(box.hi[k]) - double(box.lo[k]));
+  }
+  if (extent < std::ldexp(1.0, kMinExtentLog2)) {
+    char size[32];
+    std::snprintf(size, sizeof size, "%.3g", extent);
+    throw InputError(name + ": the mesh is " + size + " across, below kdt's limit of 2^" +
+                     std::to_string(kMinExtentLog2) + " (about 7.9e-31); scale the mesh up");
+  }
+}
+
+// Records are scaled only where unscaled ones would leave float's comfortable range (their
+// moments go as the size squared, the distance's numerator as its cube): the power of two that
+// brings the largest relative coordinate below 1, or 0 for sizes between 2^-32 and 2^32.
+int record_scale_log2(const Box3f& box, const std::array<float, 3>& origin) {
+  double largest = 0;
+  for (int k = 0; k < 3; ++k)
+    largest = std::max({largest, std::fabs(double(box.lo[k]) - origin[k]), std::fabs(double(box.hi[k]) - origin[k])});
+  if (largest == 0 || (largest >= std::ldexp(1.0, -32) && largest <= std::ldexp(1.0, 32))) return 0;
+  return std::ilogb(largest) + 1;
+}
+
+}  // namespace
 
 format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& options,
                             BuildReport* report) {
@@ -63,6 +102,8 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
         box.hi[k] = std::max(box.hi[k], v[k]);
       }
 
+  check_scale_limits(box, name);
+
   SweepParams params;
   params.cost = {double(options.traversal_cost), double(options.intersection_cost),
                  double(options.empty_bonus)};
@@ -82,13 +123,15 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
     scene.frame_origin[k] = float(0.5 * (double(box.lo[k]) + double(box.hi[k])));
   }
   const std::array<float, 3> origin = {scene.frame_origin[0], scene.frame_origin[1], scene.frame_origin[2]};
+  const int scale_log2 = record_scale_log2(box, origin);
+  data.record_scale.scale_log2 = scale_log2;
   const std::vector<uint32_t> old_of_new = depth_first_record_order(layout.nodes, layout.leaf_refs, tris.size());
   data.triangles.resize(tris.size());
   std::vector<uint32_t> record_faces(tris.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k < r.end(); ++k) {
       const Triangle& t = tris[old_of_new[k]];
-      data.triangles[k] = make_record(t[0], t[1], t[2], origin);
+      data.triangles[k] = make_record(t[0], t[1], t[2], origin, scale_log2);
       record_faces[k] = face_ids[old_of_new[k]];
     }
   });

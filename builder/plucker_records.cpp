@@ -1,15 +1,18 @@
 #include "builder/plucker_records.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace kdt::builder {
 namespace {
 
 using Vec3d = std::array<double, 3>;
 
-Vec3d relative(const Vec3f& p, const std::array<float, 3>& origin) {
-  // float - float is exact in double for the ranges a float holds.
-  return {double(p[0]) - origin[0], double(p[1]) - origin[1], double(p[2]) - origin[2]};
+Vec3d relative(const Vec3f& p, const std::array<float, 3>& origin, int scale_log2) {
+  // float - float is exact in double for the ranges a float holds, and so is the power-of-two scale.
+  Vec3d r;
+  for (int k = 0; k < 3; ++k) r[k] = std::ldexp(double(p[k]) - origin[k], -scale_log2);
+  return r;
 }
 
 void store_line(const Vec3d& from, const Vec3d& to, float* out) {
@@ -29,8 +32,8 @@ void store_line(const Vec3d& from, const Vec3d& to, float* out) {
 }  // namespace
 
 format::TriangleRecord make_record(const Vec3f& a, const Vec3f& b, const Vec3f& c,
-                                   const std::array<float, 3>& origin) {
-  const Vec3d v[3] = {relative(a, origin), relative(b, origin), relative(c, origin)};
+                                   const std::array<float, 3>& origin, int scale_log2) {
+  const Vec3d v[3] = {relative(a, origin, scale_log2), relative(b, origin, scale_log2), relative(c, origin, scale_log2)};
   format::TriangleRecord r{};
   for (int i = 0; i < 3; ++i) store_line(v[i], v[(i + 1) % 3], r.edge[i]);
   const double e1[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};

@@ -33,6 +33,7 @@ KindInfo kind_info(uint32_t kind) {
     case SectionKind::kTriangles: return {true, true, sizeof(TriangleRecord), false};
     case SectionKind::kFaceIds: return {true, false, sizeof(uint32_t), false};
     case SectionKind::kBuildInfo: return {true, false, sizeof(BuildInfo), true};
+    case SectionKind::kRecordScale: return {true, false, sizeof(RecordScale), true};
   }
   return {};
 }
@@ -159,8 +160,8 @@ bool check_file(std::span<const unsigned char> bytes, CheckLog& log, TreeView& v
 
   // Which sections there are.
   std::string presence_problem;
-  const SectionEntry* found[7] = {};
-  uint32_t seen[7] = {};
+  const SectionEntry* found[kSectionKindCount] = {};
+  uint32_t seen[kSectionKindCount] = {};
   for (uint32_t i = 0; i < entries.size(); ++i) {
     const SectionEntry& e = entries[i];
     if (kind_info(e.kind).known) {
@@ -172,7 +173,7 @@ bool check_file(std::span<const unsigned char> bytes, CheckLog& log, TreeView& v
                          "cannot use the file";
     }
   }
-  for (uint32_t kind = 1; kind <= 6 && presence_problem.empty(); ++kind) {
+  for (uint32_t kind = 1; kind < kSectionKindCount && presence_problem.empty(); ++kind) {
     const std::string name = std::string("section ") + section_name(kind);
     if (kind_info(kind).required && seen[kind] == 0)
       presence_problem = name + ": missing (required)";
@@ -202,6 +203,11 @@ bool check_file(std::span<const unsigned char> bytes, CheckLog& log, TreeView& v
   if (const SectionEntry* f = found[int(K::kFaceIds)]) view.face_ids = span_at<uint32_t>(bytes, *f);
   if (const SectionEntry* b = found[int(K::kBuildInfo)])
     view.build_info = reinterpret_cast<const BuildInfo*>(data + b->offset);
+  if (const SectionEntry* r = found[int(K::kRecordScale)]) {
+    RecordScale scale;
+    std::memcpy(&scale, data + r->offset, sizeof scale);
+    view.record_scale_log2 = scale.scale_log2;
+  }
   return true;
 }
 

@@ -28,6 +28,7 @@ struct TreeData {
   std::vector<uint32_t> face_ids;  // empty = identity (record i is mesh face i)
   bool has_build_info = false;
   BuildInfo build_info{};
+  RecordScale record_scale{};  // scale_log2 = 0: the section is not written
 };
 
 // A read-only view of a tree: spans into a mapping (or into a TreeData). Trivially copyable.
@@ -38,6 +39,7 @@ struct TreeView {
   std::span<const TriangleRecord> triangles;
   std::span<const uint32_t> face_ids;  // empty = identity
   const BuildInfo* build_info = nullptr;  // null when the optional section is absent
+  int32_t record_scale_log2 = 0;          // RecordScale::scale_log2, 0 when the section is absent
 
   uint32_t face_id(uint32_t record) const { return face_ids.empty() ? record : face_ids[record]; }
 };

@@ -19,7 +19,7 @@ namespace kdt::format {
 
 inline constexpr char kMagic[8] = {'K', 'D', 'T', 'R', 'E', 'E', '\r', '\n'};
 inline constexpr uint16_t kVersionMajor = 1;  // readers refuse a newer major
-inline constexpr uint16_t kVersionMinor = 0;  // readers accept any minor of their major
+inline constexpr uint16_t kVersionMinor = 1;  // readers accept any minor of their major
 inline constexpr uint64_t kSectionAlignment = 64;
 inline constexpr uint32_t kMaxTreeDepth = 255;  // hard limit of the format; trees record their own
 
@@ -83,7 +83,10 @@ enum class SectionKind : uint32_t {
   kTriangles = 4,  // TriangleRecord[triangle_count], required
   kFaceIds = 5,    // uint32[triangle_count]: mesh face of each record; optional, absent = identity
   kBuildInfo = 6,  // BuildInfo, optional (statistics and parameters, not needed to trace)
+  kRecordScale = 7,  // RecordScale (1.1), present only when the records are scaled; written
+                     // without the optional flag, so that older readers refuse the file
 };
+inline constexpr uint32_t kSectionKindCount = 8;  // kinds are below this
 
 inline constexpr uint32_t kSectionOptional = 1u;  // SectionEntry::flags bit
 
@@ -143,6 +146,16 @@ struct BuildInfo {
   uint32_t reserved[19];
 };
 static_assert(sizeof(BuildInfo) == 128);
+
+// The scale of the triangle records (1.1): they hold (p - frame_origin) * 2^-scale_log2, so that
+// the Plücker products of meshes far larger or smaller than 1 neither overflow nor underflow.
+// Absent: scale_log2 = 0. 16 bytes.
+struct RecordScale {
+  int32_t scale_log2;
+  uint32_t reserved[3];
+};
+static_assert(sizeof(RecordScale) == 16);
+inline constexpr int32_t kMaxRecordScaleLog2 = 126;  // |scale_log2| at most this
 
 static_assert(std::is_trivially_copyable_v<Node> && std::is_trivially_copyable_v<TriangleRecord>);
 

@@ -67,6 +67,7 @@ const char* section_name(uint32_t kind) {
     case SectionKind::kTriangles: return "TRIANGLES";
     case SectionKind::kFaceIds: return "FACE_IDS";
     case SectionKind::kBuildInfo: return "BUILD_INFO";
+    case SectionKind::kRecordScale: return "RECORD_SCALE";
   }
   return "UNKNOWN";
 }

@@ -1,6 +1,7 @@
 // The tree invariants a tracer relies on: after these pass, a walk from the root visits every
 // node exactly once, never leaves the arrays and never goes deeper than the recorded maximum.
 #include <cmath>
+#include <cstdlib>
 
 #include "format/checks.h"
 
@@ -10,7 +11,7 @@ namespace {
 const char* const kTreeChecks[] = {"scene counts", "scene bounds", "max depth",
                                    "nodes",        "leaf ranges",  "references",
                                    "face ids",     "triangles",    "build info",
-                                   "depth"};
+                                   "record scale", "depth"};
 
 std::string str(uint64_t v) { return std::to_string(v); }
 
@@ -164,6 +165,9 @@ void check_tree(const TreeView& v, CheckLog& log) {
   log.record("face ids", check_face_ids(v));
   log.record("triangles", check_triangles(v.triangles));
   log.record("build info", check_build_info(v.build_info));
+  log.record("record scale", std::abs(v.record_scale_log2) <= kMaxRecordScaleLog2 ? "" :
+             "section RECORD_SCALE: scale 2^" + std::to_string(v.record_scale_log2) + " beyond 2^" +
+             str(kMaxRecordScaleLog2) + " either way");
   if (tree_ok)
     log.record("depth", check_depth(v));
   else

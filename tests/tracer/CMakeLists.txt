@@ -2,7 +2,7 @@
 # rays, watertightness, ray/hit files. Every test_*.cpp here joins test_tracer.
 file(GLOB KDT_TRACER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_tracer ${KDT_TRACER_TEST_SOURCES} median_tree.cpp reference.cpp)
-target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_tracer kdt_builder)
+target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_tracer kdt_builder CGAL::CGAL)
 catch_discover_tests(test_tracer EXTRA_ARGS -w NoTests)  # a test whose name ctest mangles fails instead of running nothing
 if(TARGET kdtrace)
   target_compile_definitions(test_tracer PRIVATE KDTRACE_PATH="$<TARGET_FILE:kdtrace>")

@@ -1,6 +1,7 @@
 // Ray/triangle test on the file's Plücker edge records (format::TriangleRecord).
 //
-// The ray's line is formed once, in the records' frame (origin translated by -frame_origin). For
+// The ray's line is formed once, in the records' frame (origin translated by -frame_origin, both
+// scaled by TreeRef::record_unit, a power of two: exact, so t is unchanged). For
 // each triangle, the permuted inner product of the ray with edge i, s_i = d_ray . m_i + d_i . m_ray,
 // has the sign of the side of edge i the ray passes on. The ray crosses the triangle when all
 // three signs agree (two-sided), up to a tiny slack (see kEdgeSlack). Shared edges are stored
@@ -21,7 +22,27 @@ namespace kdt::tracer {
 class PluckerIntersector {
  public:
   KDT_HD PluckerIntersector(const TreeRef& tree, const PreparedRay& ray)
-      : o_(make_vec3(ray.o) - make_vec3(tree.frame_origin)), d_(make_vec3(ray.d)), m_(cross(o_, d_)) {}
+      : o_(tree.record_unit * (make_vec3(ray.o) - make_vec3(tree.frame_origin))),
+        d_(tree.record_unit * make_vec3(ray.d)),
+        m_(cross(o_, d_)) {}
+
+  // The line as of_line takes it: o - frame_origin and d in the records' unit, then the moment.
+  KDT_HD void line(float* out) const {
+    const Vec3 parts[3] = {o_, d_, m_};
+    for (int i = 0; i < 3; ++i) {
+      out[3 * i] = parts[i].x;
+      out[3 * i + 1] = parts[i].y;
+      out[3 * i + 2] = parts[i].z;
+    }
+  }
+
+  // False for a ray whose line is too large for the test's products (which would overflow into
+  // false hits): such rays are traced as misses. Records are at most about 1 in size.
+  KDT_HD bool usable() const { return line_fits(&d_.x) && line_fits(&m_.x); }
+  static constexpr float kMaxLine = 1.329228e36f;  // 2^120
+  KDT_HD static bool line_fits(const float* v) {
+    return abs_f(v[0]) <= kMaxLine && abs_f(v[1]) <= kMaxLine && abs_f(v[2]) <= kMaxLine;
+  }
 
   // The intersector of a ray whose line (o - frame_origin, d, moment: 9 floats) was formed
   // elsewhere with the same operations (the CPU lane kernels' vector set-up).

@@ -16,7 +16,8 @@ struct ClosestHitQuery {
   Candidate best;
   bool found;
 
-  KDT_HD ClosestHitQuery(float t0, float t1) : tmin(t0), tmax(t1), best{}, found(false) {}
+  // TMAX is capped at the largest float: a distance that overflowed to inf is no hit.
+  KDT_HD ClosestHitQuery(float t0, float t1) : tmin(t0), tmax(min_f(t1, kFloatMax)), best{}, found(false) {}
   // Returns true when the traversal must stop now.
   KDT_HD bool accept(const Candidate& c) {
     best = c;
@@ -38,7 +39,7 @@ struct AnyHitQuery {
   Candidate best;
   bool found;
 
-  KDT_HD AnyHitQuery(float t0, float t1) : tmin(t0), tmax(t1), best{}, found(false) {}
+  KDT_HD AnyHitQuery(float t0, float t1) : tmin(t0), tmax(min_f(t1, kFloatMax)), best{}, found(false) {}
   KDT_HD bool accept(const Candidate& c) {
     best = c;
     found = true;

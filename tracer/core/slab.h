@@ -12,6 +12,13 @@ struct Interval {
 // Outward rounding margin of the clip (relative, as pbrt's gamma(3) on the far distance).
 inline constexpr float kBoxClipMargin = 4.0f * 5.96e-08f;
 
+// T moved by the margin away from zero (SIGN -1: down, +1: up). An infinite T stays as it is: its
+// margin would make it NaN (inf - inf), and a NaN bound would drop its slab from the clip.
+KDT_HD float widened(float t, float sign) {
+  const float w = t + sign * (abs_f(t) * kBoxClipMargin);
+  return w == w ? w : t;
+}
+
 // Clips [tmin, tmax] to the box. Returns false when the ray misses it (or the interval is empty).
 // Parallel axes test the origin against the slab directly (an origin on the slab face is inside).
 // The interval is widened by a few ulps so that rounding never skips a hit on a box face; hits
@@ -32,8 +39,8 @@ KDT_HD bool clip_to_box(const PreparedRay& r, float tmin, float tmax, const floa
       tn = tf;
       tf = s;
     }
-    tn -= abs_f(tn) * kBoxClipMargin;
-    tf += abs_f(tf) * kBoxClipMargin;
+    tn = widened(tn, -1.0f);
+    tf = widened(tf, 1.0f);
     t0 = tn > t0 ? tn : t0;
     t1 = tf < t1 ? tf : t1;
   }

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "tracer/core/far_origin.h"
 #include "tracer/core/plucker.h"
 #include "tracer/core/queries.h"
 #include "tracer/core/ray.h"
@@ -17,11 +18,13 @@ namespace kdt::tracer {
 // kMarked must be TREE.marked_children (traverse_stack).
 template <Query Q, int kStack, bool kMarked>
 KDT_HD Hit trace_ray(const TreeRef& tree, const Ray& ray) {
-  const PreparedRay prepared = prepare_ray(ray);
+  PreparedRay prepared = prepare_ray(ray);
+  const double moved = prepared.valid && FarOriginTest(tree).far(prepared.o) ? move_far_origin(tree, prepared) : 0.0;
   const PluckerIntersector isect(tree, prepared);
-  typename QueryFor<Q>::type query(ray.tmin, ray.tmax);
+  prepared.valid = prepared.valid && isect.usable();
+  typename QueryFor<Q>::type query(moved_distance(ray.tmin, moved), moved_distance(ray.tmax, moved));
   traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
-  return query.result(tree);
+  return unmoved_hit(query.result(tree), moved);
 }
 
 // The stack sizes instantiated: 32, 64, 128, 256 entries (format::kMaxTreeDepth is 255).

@@ -2,6 +2,8 @@
 // device memory (sections copied to the GPU), plus the few scalars of the scene section.
 #pragma once
 
+#include <math.h>
+
 #include <cstdint>
 
 #include "format/layout.h"
@@ -16,6 +18,7 @@ struct TreeRef {
   float bounds_min[3] = {0, 0, 0};
   float bounds_max[3] = {0, 0, 0};
   float frame_origin[3] = {0, 0, 0};
+  float record_unit = 1.0f;  // 2^-RecordScale::scale_log2: world lengths in the records' units
   uint32_t max_depth = 0;
   // Section sizes (elements), for back ends that adapt to the tree's footprint; the core ignores them.
   uint32_t node_count = 0, ref_count = 0, triangle_count = 0;
@@ -42,6 +45,7 @@ TreeRef make_tree_ref(const View& view, const format::Node* nodes, const uint32_
     r.bounds_max[a] = view.scene->bounds_max[a];
     r.frame_origin[a] = view.scene->frame_origin[a];
   }
+  r.record_unit = ldexpf(1.0f, -view.record_scale_log2);
   r.max_depth = view.scene->max_depth;
   r.node_count = uint32_t(view.nodes.size());
   r.ref_count = uint32_t(view.leaf_refs.size());

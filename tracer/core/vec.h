@@ -27,8 +27,10 @@ KDT_HD bool is_finite(float x) { return x - x == 0.0f; }
 KDT_HD float min_f(float a, float b) { return a < b ? a : b; }
 KDT_HD float max_f(float a, float b) { return a > b ? a : b; }
 KDT_HD float abs_f(float a) { return fabsf(a); }  // a sign-bit mask, never a branch
+KDT_HD double abs_d(double a) { return fabs(a); }
 
 inline constexpr float kInfinity = __builtin_huge_valf();
 inline constexpr float kFloatMax = 3.402823466e+38f;
+inline constexpr double kDoubleMax = 1.7976931348623157e+308;
 
 }  // namespace kdt::tracer

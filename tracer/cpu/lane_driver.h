@@ -28,6 +28,7 @@
 #include <new>
 #include <type_traits>
 
+#include "tracer/core/far_origin.h"
 #include "tracer/core/plucker.h"
 #include "tracer/core/queries.h"
 #include "tracer/core/traverse_stack.h"
@@ -60,6 +61,7 @@ struct Lanes {
   // stack's sp is kStack.
   StackSlot stack[kStack + 1][W];
   float plucker[W][9];  // PluckerIntersector's line per lane: o - frame_origin, d, moment
+  double moved[W];      // how far the ray's origin was moved (far_origin.h), 0 for most rays
   alignas(16) unsigned char query[W][sizeof(Q)];
   size_t ray_index[W];
   unsigned live = 0;
@@ -83,10 +85,40 @@ struct RayFeed {
   alignas(64) float o[3][W], inv_d[3][W], slack[3][W], plucker[9][W];
   alignas(64) float t0[W], t1[W], tmin[W], tmax[W];
   alignas(64) int32_t parallel[3][W];  // -1 or 0
+  double moved[W];                     // far_origin.h
   size_t first = 0;                    // ray index of entry 0
   int order[W];
   int size = 0, next = 0;  // order[next, size) are still to be taken
 };
+
+// Entry J of FEED for RAY, whose origin is far from the box (far_origin.h), by the scalar core's
+// own set-up: prepare_ray, move_far_origin, the Plücker line, clip_to_box, split_slack. False
+// when the ray misses.
+template <class Isa>
+bool feed_far_ray(const TreeRef& tree, const Ray& ray, RayFeed<Isa>& feed, int j) {
+  PreparedRay p = prepare_ray(ray);
+  const double moved = move_far_origin(tree, p);
+  const PluckerIntersector isect(tree, p);
+  const float tmin = moved_distance(ray.tmin, moved), tmax = moved_distance(ray.tmax, moved);
+  Interval root;
+  if (!p.valid || !isect.usable() || !clip_to_box(p, tmin, min_f(tmax, kFloatMax), tree.bounds_min, tree.bounds_max, root))
+    return false;
+  float line[9];
+  isect.line(line);
+  for (int r = 0; r < 9; ++r) feed.plucker[r][j] = line[r];
+  for (int a = 0; a < 3; ++a) {
+    feed.o[a][j] = p.o[a];
+    feed.inv_d[a][j] = p.inv_d[a];
+    feed.slack[a][j] = split_slack(tree, p, a);
+    feed.parallel[a][j] = p.parallel[a] ? -1 : 0;
+  }
+  feed.t0[j] = root.t0;
+  feed.t1[j] = root.t1;
+  feed.tmin[j] = tmin;
+  feed.tmax[j] = tmax;
+  feed.moved[j] = moved;
+  return true;
+}
 
 // Prepares rays [FIRST, FIRST + N) (N <= W) into FEED (emptied first); writes the hits of those
 // that do not enter the box with MISS.
@@ -116,8 +148,14 @@ template <class Isa>
     inv_d[a] = select(parallel[a], zero, inv);
   }
   valid = and_not(valid, parallel[0] & parallel[1] & parallel[2]);
-  // clip_to_box
-  vfloat t0 = tmin, t1 = tmax;
+  // Far origins (far_origin.h) take the scalar set-up below.
+  const FarOriginTest far_test(tree);
+  vbool far = vbool::none();
+  for (int a = 0; a < 3; ++a)
+    far = far | (abs(o[a] - vfloat::broadcast(far_test.centre[a])) > vfloat::broadcast(far_test.limit));
+  far = far & valid;
+  // clip_to_box, from the query's interval (its tmax capped at the largest float)
+  vfloat t0 = tmin, t1 = min(tmax, vfloat::broadcast(kFloatMax));
   vbool outside = vbool::none();
   for (int a = 0; a < 3; ++a) {
     const vfloat lo = vfloat::broadcast(tree.bounds_min[a]), hi = vfloat::broadcast(tree.bounds_max[a]);
@@ -125,33 +163,47 @@ template <class Isa>
     const vfloat t_lo = (lo - o[a]) * inv_d[a], t_hi = (hi - o[a]) * inv_d[a];
     const vbool negative = inv_d[a] < zero;
     vfloat tn = select(negative, t_hi, t_lo), tf = select(negative, t_lo, t_hi);
-    tn = tn - abs(tn) * vfloat::broadcast(kBoxClipMargin);
-    tf = tf + abs(tf) * vfloat::broadcast(kBoxClipMargin);
+    const vfloat tn_widened = tn - abs(tn) * vfloat::broadcast(kBoxClipMargin);  // widened()
+    const vfloat tf_widened = tf + abs(tf) * vfloat::broadcast(kBoxClipMargin);
+    tn = select(tn_widened == tn_widened, tn_widened, tn);
+    tf = select(tf_widened == tf_widened, tf_widened, tf);
     t0 = select(parallel[a], t0, max(tn, t0));  // tn > t0 ? tn : t0, as the scalar clip
     t1 = select(parallel[a], t1, min(tf, t1));  // tf < t1 ? tf : t1
   }
-  const unsigned enter = (and_not(valid, outside) & (t0 <= t1)).bits();
-  for (unsigned m = ((1u << n) - 1) & ~enter; m != 0; m &= m - 1) hits[first + unsigned(__builtin_ctz(m))] = miss;
+  // PluckerIntersector's line: o - frame_origin and d in the records' unit, (o - frame_origin) x d;
+  // a line too large for the test makes the ray a miss (PluckerIntersector::usable).
+  const vfloat unit = vfloat::broadcast(tree.record_unit), max_line = vfloat::broadcast(PluckerIntersector::kMaxLine);
+  vfloat po[3], pd[3], pm[3];
   for (int a = 0; a < 3; ++a) {
+    po[a] = (o[a] - vfloat::broadcast(tree.frame_origin[a])) * unit;
+    pd[a] = d[a] * unit;
+  }
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    pm[a] = po[b] * pd[c] - po[c] * pd[b];
+    valid = valid & (abs(pd[a]) <= max_line) & (abs(pm[a]) <= max_line);
+  }
+  unsigned enter = (and_not(valid, outside) & (t0 <= t1)).bits();
+  for (int a = 0; a < 3; ++a) {
+    po[a].store(feed.plucker[a]);
+    pd[a].store(feed.plucker[3 + a]);
+    pm[a].store(feed.plucker[6 + a]);
     const float extent = max_f(abs_f(tree.bounds_min[a]), abs_f(tree.bounds_max[a]));  // split_slack
     o[a].store(feed.o[a]);
     inv_d[a].store(feed.inv_d[a]);
     ((abs(o[a]) + vfloat::broadcast(extent)) * abs(inv_d[a]) * vfloat::broadcast(kSplitSlack)).store(feed.slack[a]);
     to_ints(parallel[a]).store(feed.parallel[a]);
   }
-  // PluckerIntersector's line: o - frame_origin, d, (o - frame_origin) x d.
-  vfloat po[3];
-  for (int a = 0; a < 3; ++a) po[a] = o[a] - vfloat::broadcast(tree.frame_origin[a]);
-  for (int a = 0; a < 3; ++a) {
-    const int b = (a + 1) % 3, c = (a + 2) % 3;
-    po[a].store(feed.plucker[a]);
-    d[a].store(feed.plucker[3 + a]);
-    (po[b] * d[c] - po[c] * d[b]).store(feed.plucker[6 + a]);
-  }
   t0.store(feed.t0);
   t1.store(feed.t1);
   tmin.store(feed.tmin);
   tmax.store(feed.tmax);
+  for (int j = 0; j < Isa::kLanes; ++j) feed.moved[j] = 0.0;
+  for (unsigned m = far.bits(); m != 0; m &= m - 1) {
+    const int j = __builtin_ctz(m);
+    enter = feed_far_ray(tree, rays[first + size_t(j)], feed, j) ? enter | (1u << j) : enter & ~(1u << j);
+  }
+  for (unsigned m = ((1u << n) - 1) & ~enter; m != 0; m &= m - 1) hits[first + unsigned(__builtin_ctz(m))] = miss;
   int size = 0;
   for (unsigned m = enter; m != 0; m &= m - 1) feed.order[size++] = __builtin_ctz(m);
   feed.first = first;
@@ -174,6 +226,7 @@ template <class Isa, class Q, int kStack>
   for (int r = 0; r < 9; ++r) lanes.plucker[k][r] = feed.plucker[r][j];
   lanes.t0[k] = feed.t0[j];
   lanes.t1[k] = feed.t1[j];
+  lanes.moved[k] = feed.moved[j];
   lanes.node[k] = 0;
   lanes.sp[k] = 0;
 }
@@ -394,7 +447,7 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
   };
   auto finish_leaf = [&](L& lanes, int k, format::Node node) __attribute__((always_inline)) {
     if (!leaf_lane(tree, blocks, lanes, k, node)) {  // a done ray makes room
-      hits[lanes.ray_index[k]] = lanes.query_of(k).result(tree);
+      hits[lanes.ray_index[k]] = unmoved_hit(lanes.query_of(k).result(tree), lanes.moved[k]);
       refill(lanes, k);
     }
   };
