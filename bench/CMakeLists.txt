@@ -1,8 +1,7 @@
 # Benchmark helpers (the scripts bench/cpu-trace and bench/embree-compare drive them).
 # check_hits: accuracy against the tests' fp64 brute-force reference and against a peer's hits.
-add_executable(check_hits check_hits.cpp ${CMAKE_SOURCE_DIR}/tests/tracer/reference.cpp)
-target_include_directories(check_hits PRIVATE ${CMAKE_SOURCE_DIR}/tests/tracer)
-target_link_libraries(check_hits PRIVATE kdt_warnings kdt_builder kdt_tracer CLI11::CLI11)
+add_executable(check_hits check_hits.cpp)
+target_link_libraries(check_hits PRIVATE kdt_warnings kdt_reference CLI11::CLI11)
 
 # embree_trace (the Embree 3 peer of `kdtrace --device cpu`), only when Embree 3 is installed
 # (Debian: libembree-dev).

@@ -2,18 +2,13 @@
 // a change here is a change of the format and of its version.
 //
 // This header is included by host and device code alike (the tracer core reads these structs on
-// the GPU), so it holds only trivially copyable data and tiny inline accessors.
+// the GPU), so it holds only trivially copyable data and constexpr accessors (nvcc runs those on
+// the device with --expt-relaxed-constexpr): format/ knows nothing of the tracer's marks.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <type_traits>
-
-#if defined(__CUDACC__)
-#define KDT_HD __host__ __device__ __forceinline__
-#else
-#define KDT_HD inline
-#endif
 
 namespace kdt::format {
 
@@ -40,10 +35,10 @@ struct Node {
   };
   uint32_t bits;
 
-  KDT_HD bool is_leaf() const { return (bits & 3u) == kLeafFlag; }
-  KDT_HD uint32_t axis() const { return bits & 3u; }
-  KDT_HD uint32_t first_child() const { return bits >> 2; }
-  KDT_HD uint32_t ref_count() const { return bits >> 2; }
+  constexpr bool is_leaf() const { return (bits & 3u) == kLeafFlag; }
+  constexpr uint32_t axis() const { return bits & 3u; }
+  constexpr uint32_t first_child() const { return bits >> 2; }
+  constexpr uint32_t ref_count() const { return bits >> 2; }
 
   static Node make_inner(uint32_t axis, float split_pos, uint32_t first_child_index) {
     Node n;

@@ -1,8 +1,12 @@
 # Tracer tests: the shared core and the CPU back end against an fp64 brute-force reference, hard
 # rays, watertightness, ray/hit files. Every test_*.cpp here joins test_tracer.
 file(GLOB KDT_TRACER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(test_tracer ${KDT_TRACER_TEST_SOURCES} median_tree.cpp reference.cpp)
-target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_tracer kdt_builder CGAL::CGAL)
+# The fp64 brute-force reference, also used by bench/check_hits.
+add_library(kdt_reference STATIC reference.cpp)
+target_include_directories(kdt_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kdt_reference PUBLIC kdt_builder kdt_tracer PRIVATE kdt_warnings)
+add_executable(test_tracer ${KDT_TRACER_TEST_SOURCES} median_tree.cpp)
+target_link_libraries(test_tracer PRIVATE kdt_test_support kdt_reference kdt_tracer kdt_builder CGAL::CGAL)
 catch_discover_tests(test_tracer EXTRA_ARGS -w NoTests)  # a test whose name ctest mangles fails instead of running nothing
 if(TARGET kdtrace)
   target_compile_definitions(test_tracer PRIVATE KDTRACE_PATH="$<TARGET_FILE:kdtrace>")

@@ -14,6 +14,7 @@
 // interval and the hit's distance are shifted by the steps' sum.
 #pragma once
 
+#include "tracer/core/hd.h"
 #include "tracer/core/ray.h"
 #include "tracer/core/ray_setup.h"
 #include "tracer/core/tree_ref.h"

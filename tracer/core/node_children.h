@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "format/layout.h"
+#include "tracer/core/hd.h"
 #include "tracer/core/loads.h"
 #include "tracer/core/tree_ref.h"
 

@@ -13,6 +13,7 @@
 #pragma once
 
 #include "format/layout.h"
+#include "tracer/core/hd.h"
 #include "tracer/core/intersection.h"
 #include "tracer/core/ray_setup.h"
 #include "tracer/core/tree_ref.h"

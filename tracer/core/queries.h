@@ -3,6 +3,7 @@
 // k nearest, ...) are new structs with the same four members; the traversal does not change.
 #pragma once
 
+#include "tracer/core/hd.h"
 #include "tracer/core/intersection.h"
 #include "tracer/core/ray.h"
 #include "tracer/core/tree_ref.h"

@@ -1,6 +1,7 @@
 // Per-ray values computed once and shared by the slab clip and the traversal.
 #pragma once
 
+#include "tracer/core/hd.h"
 #include "tracer/core/ray.h"
 #include "tracer/core/vec.h"
 

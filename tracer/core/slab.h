@@ -1,6 +1,7 @@
 // Ray / axis-aligned box clip (slab test), robust to signed-zero direction components.
 #pragma once
 
+#include "tracer/core/hd.h"
 #include "tracer/core/ray_setup.h"
 
 namespace kdt::tracer {

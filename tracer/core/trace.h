@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "tracer/core/far_origin.h"
+#include "tracer/core/hd.h"
 #include "tracer/core/plucker.h"
 #include "tracer/core/queries.h"
 #include "tracer/core/ray.h"

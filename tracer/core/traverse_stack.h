@@ -14,6 +14,7 @@
 
 #include <cstdint>
 
+#include "tracer/core/hd.h"
 #include "tracer/core/intersection.h"
 #include "tracer/core/loads.h"
 #include "tracer/core/node_children.h"

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "format/layout.h"
+#include "tracer/core/hd.h"
 
 namespace kdt::tracer {
 

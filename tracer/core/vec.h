@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-#include "format/layout.h"
+#include "tracer/core/hd.h"
 
 namespace kdt::tracer {
 

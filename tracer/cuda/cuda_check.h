@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "tracer/cuda/gpu_tracer.h"
+#include "tracer/cuda/gpu_error.h"
 
 namespace kdt::tracer::cuda {
 

@@ -14,15 +14,10 @@
 #include "format/kdt_file.h"
 #include "tracer/camera.h"
 #include "tracer/core/ray.h"
+#include "tracer/cuda/gpu_error.h"
 
 namespace kdt::tracer {
 
-// Every CUDA failure: the message names the call, the device and the CUDA error; out-of-memory
-// messages say how many bytes were needed and how many were free.
-class GpuError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct GpuInfo {
   int index = 0;
