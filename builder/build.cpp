@@ -17,6 +17,7 @@
 #include "builder/degenerate.h"
 #include "builder/plucker_records.h"
 #include "builder/record_order.h"
+#include "builder/robust_records.h"
 #include "builder/sweep_build.h"
 #include "format/tree_stats.h"
 
@@ -55,6 +56,27 @@ int record_scale_log2(const Box3f& box, const std::array<float, 3>& origin) {
     largest = std::max({largest, std::fabs(double(box.lo[k]) - origin[k]), std::fabs(double(box.hi[k]) - origin[k])});
   if (largest == 0 || (largest >= std::ldexp(1.0, -32) && largest <= std::ldexp(1.0, 32))) return 0;
   return std::ilogb(largest) + 1;
+}
+
+// Triangles with an edge shorter than kTinyEdgeUlps ulps of the largest coordinate of its ends.
+uint32_t count_tiny_features(const std::vector<Triangle>& tris) {
+  uint32_t count = 0;
+  for (const Triangle& t : tris) {
+    bool tiny = false;
+    for (int i = 0; i < 3 && !tiny; ++i) {
+      const Vec3f& p = t[i];
+      const Vec3f& q = t[(i + 1) % 3];
+      double length2 = 0, largest = 0;
+      for (int k = 0; k < 3; ++k) {
+        length2 += (double(q[k]) - p[k]) * (double(q[k]) - p[k]);
+        largest = std::max({largest, std::fabs(double(p[k])), std::fabs(double(q[k]))});
+      }
+      const double ulp = largest > 0 ? std::ldexp(1.0, std::ilogb(largest) - 23) : 0;
+      tiny = std::sqrt(length2) < kTinyEdgeUlps * ulp;
+    }
+    count += tiny;
+  }
+  return count;
 }
 
 }  // namespace
@@ -135,6 +157,11 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
       record_faces[k] = face_ids[old_of_new[k]];
     }
   });
+  if (options.robust) {
+    RobustSections robust = robust_sections(soup, record_faces, origin, scale_log2);
+    data.robust_records = std::move(robust.records);
+    data.vertices = std::move(robust.vertices);
+  }
   bool identity = true;
   for (size_t k = 0; k < record_faces.size() && identity; ++k) identity = record_faces[k] == k;
   scene.node_count = uint32_t(layout.nodes.size());
@@ -162,6 +189,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   info.leaf_count = layout.leaf_count;
   info.empty_leaf_count = layout.empty_leaf_count;
   if (report) {
+    report->tiny_features = count_tiny_features(tris);
     report->input_triangles = uint32_t(faces);
     report->dropped_degenerate = dropped;
     report->seconds = seconds;

@@ -21,9 +21,13 @@ struct BuildOptions {
   // Store 0 for BuildInfo::build_seconds and ::threads, the only bytes of the file that depend
   // on the run rather than on the input: the file is then byte-identical across runs.
   bool reproducible = false;
+  // Also write what the robust mode needs (spec/ROBUST.md; FORMAT.md's ROBUST_RECORDS, VERTICES).
+  bool robust = false;
   // Called from time to time with the fraction of work done (0..1); may be empty.
   std::function<void(double)> progress;
 };
+
+inline constexpr double kTinyEdgeUlps = 16;
 
 inline int default_max_depth(size_t triangle_count) {
   return int(std::lround(8.0 + 1.3 * std::log2(double(triangle_count > 1 ? triangle_count : 1))));
@@ -32,6 +36,9 @@ inline int default_max_depth(size_t triangle_count) {
 struct BuildReport {
   uint32_t input_triangles = 0;
   uint32_t dropped_degenerate = 0;
+  // Triangles with an edge shorter than kTinyEdgeUlps ulps of their largest coordinate: features
+  // that float barely resolves where they are (the fast mode may misjudge rays near them).
+  uint32_t tiny_features = 0;
   double seconds = 0;
 };
 

@@ -34,6 +34,8 @@ KindInfo kind_info(uint32_t kind) {
     case SectionKind::kFaceIds: return {true, false, sizeof(uint32_t), false};
     case SectionKind::kBuildInfo: return {true, false, sizeof(BuildInfo), true};
     case SectionKind::kRecordScale: return {true, false, sizeof(RecordScale), true};
+    case SectionKind::kRobustRecords: return {true, false, sizeof(RobustRecord), false};
+    case SectionKind::kVertices: return {true, false, 3 * sizeof(float), false};
   }
   return {};
 }
@@ -203,6 +205,8 @@ bool check_file(std::span<const unsigned char> bytes, CheckLog& log, TreeView& v
   if (const SectionEntry* f = found[int(K::kFaceIds)]) view.face_ids = span_at<uint32_t>(bytes, *f);
   if (const SectionEntry* b = found[int(K::kBuildInfo)])
     view.build_info = reinterpret_cast<const BuildInfo*>(data + b->offset);
+  if (const SectionEntry* r = found[int(K::kRobustRecords)]) view.robust_records = span_at<RobustRecord>(bytes, *r);
+  if (const SectionEntry* v = found[int(K::kVertices)]) view.vertices = span_at<float>(bytes, *v);
   if (const SectionEntry* r = found[int(K::kRecordScale)]) {
     RecordScale scale;
     std::memcpy(&scale, data + r->offset, sizeof scale);

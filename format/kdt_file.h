@@ -29,6 +29,9 @@ struct TreeData {
   bool has_build_info = false;
   BuildInfo build_info{};
   RecordScale record_scale{};  // scale_log2 = 0: the section is not written
+  // Robust mode (both or neither): one RobustRecord per triangle record, the vertices they name.
+  std::vector<RobustRecord> robust_records;
+  std::vector<float> vertices;  // x, y, z per vertex
 };
 
 // A read-only view of a tree: spans into a mapping (or into a TreeData). Trivially copyable.
@@ -40,6 +43,10 @@ struct TreeView {
   std::span<const uint32_t> face_ids;  // empty = identity
   const BuildInfo* build_info = nullptr;  // null when the optional section is absent
   int32_t record_scale_log2 = 0;          // RecordScale::scale_log2, 0 when the section is absent
+  std::span<const RobustRecord> robust_records;  // empty when the file has no robust sections
+  std::span<const float> vertices;               // 3 per vertex
+
+  bool robust() const { return !robust_records.empty(); }
 
   uint32_t face_id(uint32_t record) const { return face_ids.empty() ? record : face_ids[record]; }
 };

@@ -80,8 +80,10 @@ enum class SectionKind : uint32_t {
   kBuildInfo = 6,  // BuildInfo, optional (statistics and parameters, not needed to trace)
   kRecordScale = 7,  // RecordScale (1.1), present only when the records are scaled; written
                      // without the optional flag, so that older readers refuse the file
+  kRobustRecords = 8,  // RobustRecord[triangle_count] (1.1), optional: what robust tracing needs
+  kVertices = 9,       // float[3] per vertex (1.1), optional: the mesh's vertices, with ROBUST_RECORDS
 };
-inline constexpr uint32_t kSectionKindCount = 8;  // kinds are below this
+inline constexpr uint32_t kSectionKindCount = 10;  // kinds are below this
 
 inline constexpr uint32_t kSectionOptional = 1u;  // SectionEntry::flags bit
 
@@ -151,6 +153,20 @@ struct RecordScale {
 };
 static_assert(sizeof(RecordScale) == 16);
 inline constexpr int32_t kMaxRecordScaleLog2 = 126;  // |scale_log2| at most this
+
+// What the robust mode (spec/ROBUST.md) needs of a triangle record besides the record itself, 24
+// bytes (1.1): the record's vertices as indices into VERTICES (world floats, in the record's order,
+// edge i from vertex i to i+1), and two bounds for the float filter of its Plücker test
+// (tracer/core/robust.h): over the three edges, the largest 1-norm of the moment and of the
+// direction, in the records' frame and unit, rounded up (the moment's with a margin for its own
+// double-precision evaluation).
+struct RobustRecord {
+  float moment_bound;
+  float edge_bound;
+  uint32_t vertex[3];
+  uint32_t reserved;
+};
+static_assert(sizeof(RobustRecord) == 24);
 
 static_assert(std::is_trivially_copyable_v<Node> && std::is_trivially_copyable_v<TriangleRecord>);
 

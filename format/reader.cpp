@@ -68,6 +68,8 @@ const char* section_name(uint32_t kind) {
     case SectionKind::kFaceIds: return "FACE_IDS";
     case SectionKind::kBuildInfo: return "BUILD_INFO";
     case SectionKind::kRecordScale: return "RECORD_SCALE";
+    case SectionKind::kRobustRecords: return "ROBUST_RECORDS";
+    case SectionKind::kVertices: return "VERTICES";
   }
   return "UNKNOWN";
 }

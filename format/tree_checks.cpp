@@ -11,7 +11,7 @@ namespace {
 const char* const kTreeChecks[] = {"scene counts", "scene bounds", "max depth",
                                    "nodes",        "leaf ranges",  "references",
                                    "face ids",     "triangles",    "build info",
-                                   "record scale", "depth"};
+                                   "record scale", "robust records", "depth"};
 
 std::string str(uint64_t v) { return std::to_string(v); }
 
@@ -126,6 +126,30 @@ std::string check_build_info(const BuildInfo* b) {
   return {};
 }
 
+// ROBUST_RECORDS and VERTICES: both or neither; one record per triangle; indices in range; finite
+// vertices and finite, non-negative bounds.
+std::string check_robust(const TreeView& v) {
+  if (v.robust_records.empty() && v.vertices.empty()) return {};
+  if (v.robust_records.empty() || v.vertices.empty())
+    return std::string("section ") + (v.vertices.empty() ? "VERTICES" : "ROBUST_RECORDS") +
+           ": missing (the robust sections come together)";
+  if (v.robust_records.size() != v.triangles.size())
+    return "section ROBUST_RECORDS: " + str(v.robust_records.size()) + " records for " + str(v.triangles.size()) +
+           " triangle records";
+  const uint64_t vertex_count = v.vertices.size() / 3;
+  for (uint64_t i = 0; i < v.vertices.size(); ++i)
+    if (!std::isfinite(v.vertices[i])) return "section VERTICES: vertex " + str(i / 3) + " is not finite";
+  for (uint64_t r = 0; r < v.robust_records.size(); ++r) {
+    const RobustRecord& rr = v.robust_records[r];
+    for (const uint32_t index : rr.vertex)
+      if (index >= vertex_count)
+        return "section ROBUST_RECORDS: record " + str(r) + " names vertex " + str(index) + " of " + str(vertex_count);
+    if (!(rr.moment_bound >= 0 && rr.edge_bound >= 0) || !std::isfinite(rr.moment_bound) || !std::isfinite(rr.edge_bound))
+      return "section ROBUST_RECORDS: record " + str(r) + " has a bound that is not a finite non-negative number";
+  }
+  return {};
+}
+
 // Needs check_nodes: children come after parents, so depths follow in index order.
 std::string check_depth(const TreeView& v) {
   std::vector<uint32_t> depth(v.nodes.size(), 0);
@@ -168,6 +192,7 @@ void check_tree(const TreeView& v, CheckLog& log) {
   log.record("record scale", std::abs(v.record_scale_log2) <= kMaxRecordScaleLog2 ? "" :
              "section RECORD_SCALE: scale 2^" + std::to_string(v.record_scale_log2) + " beyond 2^" +
              str(kMaxRecordScaleLog2) + " either way");
+  log.record("robust records", check_robust(v));
   if (tree_ok)
     log.record("depth", check_depth(v));
   else

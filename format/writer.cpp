@@ -44,6 +44,10 @@ Plan plan_file(const TreeData& t) {
     add(SectionKind::kFaceIds, kSectionOptional, t.face_ids.data(), t.face_ids.size() * sizeof(uint32_t));
   if (t.has_build_info)
     add(SectionKind::kBuildInfo, kSectionOptional, &t.build_info, sizeof t.build_info);
+  if (!t.robust_records.empty()) {
+    add(SectionKind::kRobustRecords, kSectionOptional, t.robust_records.data(), t.robust_records.size() * sizeof(RobustRecord));
+    add(SectionKind::kVertices, kSectionOptional, t.vertices.data(), t.vertices.size() * sizeof(float));
+  }
   if (t.record_scale.scale_log2 != 0)  // not optional: a reader that ignored it would misread the records
     add(SectionKind::kRecordScale, 0, &t.record_scale, sizeof t.record_scale);
 
@@ -142,6 +146,8 @@ TreeView view_of(const TreeData& data) {
   v.face_ids = data.face_ids;
   v.build_info = data.has_build_info ? &data.build_info : nullptr;
   v.record_scale_log2 = data.record_scale.scale_log2;
+  v.robust_records = data.robust_records;
+  v.vertices = data.vertices;
   return v;
 }
 

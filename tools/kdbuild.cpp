@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_flag("--reproducible", options.reproducible,
                "store 0 as build time and thread count, so that the file is byte-identical across runs");
+  app.add_flag("--robust", options.robust,
+               "also store what exact tracing needs (kdtrace --robust, spec/ROBUST.md): the vertices and the "
+               "float filter's bounds, 24 bytes per triangle and 12 per vertex more");
   app.add_flag("-q,--quiet", quiet, "no progress bar and no summary");
   try {
     app.parse(argc, argv);
@@ -67,6 +70,12 @@ int main(int argc, char** argv) {
       tree = kdt::builder::build_tree(soup, options, &report);
     }
     kdt::format::write_tree(out_path, tree);
+    if (report.tiny_features > 0)
+      std::fprintf(stderr,
+                   "kdbuild: warning: %s: %u triangles have an edge shorter than %.0f ulps of their coordinates "
+                   "(features float barely resolves where they are); rays near them may be misjudged by the fast "
+                   "mode: build with --robust and trace with kdtrace --robust for exact answers\n",
+                   mesh_path.c_str(), report.tiny_features, kdt::builder::kTinyEdgeUlps);
     if (!quiet) {
       const auto& s = tree.scene;
       const auto& b = tree.build_info;

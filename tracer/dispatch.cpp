@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "tracer/cpu/cpu_tracer.h"  // ref_of
+#include "tracer/host_tree.h"
 
 #if defined(KDT_HAVE_CUDA)
 #include "tracer/cuda/gpu_backend.h"

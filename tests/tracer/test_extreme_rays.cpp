@@ -251,9 +251,9 @@ TEST_CASE("far origins cost about what near ones do", "[tracer][extreme]") {
     struct CountingIsect {
       tracer::PluckerIntersector inner;
       size_t* tests;
-      bool intersect(const format::TriangleRecord& t, float a, float b, tracer::Candidate& c) const {
+      bool intersect(const format::TriangleRecord& t, uint32_t record, float a, float b, tracer::Candidate& c) const {
         ++*tests;
-        return inner.intersect(t, a, b, c);
+        return inner.intersect(t, record, a, b, c);
       }
     };
     size_t tests = 0;

@@ -10,6 +10,7 @@ struct Candidate {
   float t;          // distance in units of the ray direction
   float u, v;       // barycentric weights of the triangle's second and third vertex
   uint32_t record;  // triangle record index (not yet the mesh face id)
+  float t_error = 0.0f;  // a bound on |t - the exact distance| (robust mode; 0: not known)
 };
 
 }  // namespace kdt::tracer

@@ -56,11 +56,11 @@ class PluckerIntersector {
   }
 
   // Accepts a crossing at t in [tmin, tmax] (inclusive) and fills HIT (record left to the caller).
-  KDT_HD bool intersect(const format::TriangleRecord& tri, float tmin, float tmax,
+  KDT_HD bool intersect(const format::TriangleRecord& tri, uint32_t /*record*/, float tmin, float tmax,
                         Candidate& hit) const {
-    const float s0 = side(tri.edge[0]);
-    const float s1 = side(tri.edge[1]);
-    const float s2 = side(tri.edge[2]);
+    float s[3];
+    sides(tri, s);
+    const float s0 = s[0], s1 = s[1], s2 = s[2];
     // The three products sum to d . n (the moments of a closed loop add up to the normal), so
     // s_i / sum are the barycentric coordinates. Accepting those >= -kEdgeSlack closes the
     // pinholes that float rounding of the records opens at vertices (shared edges alone are closed
@@ -87,6 +87,16 @@ class PluckerIntersector {
 
   // Barycentric slack of the inside test (2^-17, about 7.6e-6).
   static constexpr float kEdgeSlack = 7.62939453125e-06f;
+
+  // The three permuted inner products, edge by edge.
+  KDT_HD void sides(const format::TriangleRecord& tri, float* s) const {
+    s[0] = side(tri.edge[0]);
+    s[1] = side(tri.edge[1]);
+    s[2] = side(tri.edge[2]);
+  }
+
+  KDT_HD const Vec3& origin() const { return o_; }  // the line's, in the records' frame and unit
+  KDT_HD const Vec3& direction() const { return d_; }
 
  private:
   PluckerIntersector() = default;

@@ -5,12 +5,15 @@
 
 #include <cstdint>
 
+#include "tracer/core/all_hits.h"
 #include "tracer/core/far_origin.h"
 #include "tracer/core/hd.h"
 #include "tracer/core/plucker.h"
 #include "tracer/core/queries.h"
 #include "tracer/core/ray.h"
 #include "tracer/core/ray_setup.h"
+#include "tracer/core/robust.h"
+#include "tracer/core/robust_queries.h"
 #include "tracer/core/traverse_stack.h"
 #include "tracer/core/tree_ref.h"
 
@@ -26,6 +29,57 @@ KDT_HD Hit trace_ray(const TreeRef& tree, const Ray& ray) {
   typename QueryFor<Q>::type query(moved_distance(ray.tmin, moved), moved_distance(ray.tmax, moved));
   traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
   return unmoved_hit(query.result(tree), moved);
+}
+
+// The same in robust mode (spec/ROBUST.md, tracer/core/robust.h): TREE must have its robust
+// sections (TreeRef::robust); exact answers.
+template <Query Q, int kStack, bool kMarked>
+KDT_HD Hit trace_ray_robust(const TreeRef& tree, const Ray& ray) {
+  PreparedRay prepared = prepare_ray(ray);
+  const double moved = prepared.valid && FarOriginTest(tree).far(prepared.o) ? move_far_origin(tree, prepared) : 0.0;
+  const RobustIntersector isect(tree, prepared, ray, moved);
+  prepared.valid = prepared.valid && isect.usable();
+  float slack = 0.0f;
+  for (int a = 0; a < 3; ++a) slack = max_f(slack, split_slack(tree, prepared, a));
+  typename RobustQueryFor<Q>::type query(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack, &isect);
+  traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
+  return query.result(tree);
+}
+
+// Every crossing of RAY in [tmin, tmax] (all_hits.h): returns their number and writes the KEEP
+// nearest to HITS (sorted by (t, prim), the rest misses), FLAGS as in KDTHITS2. SCRATCH holds KEEP
+// candidates. kRobust: exact (the tree must have its robust sections).
+template <int kStack, bool kMarked, bool kRobust>
+KDT_HD uint32_t trace_ray_all(const TreeRef& tree, const Ray& ray, Hit* hits, Candidate* scratch, int keep,
+                              uint32_t& flags) {
+  PreparedRay prepared = prepare_ray(ray);
+  const double moved = prepared.valid && FarOriginTest(tree).far(prepared.o) ? move_far_origin(tree, prepared) : 0.0;
+  float slack = 0.0f;
+  for (int a = 0; a < 3; ++a) slack = max_f(slack, split_slack(tree, prepared, a));
+  auto finish = [&](const auto& query) {
+    for (int i = 0; i < keep; ++i)
+      hits[i] = i < query.kept_count ? unmoved_hit(Hit{query.kept[i].t, tree.face_id(query.kept[i].record),
+                                                       query.kept[i].u, query.kept[i].v},
+                                                   moved)
+                                     : Hit{kInfinity, kNoHit, 0.0f, 0.0f};
+    flags = query.flags;
+    return query.count;
+  };
+  if constexpr (kRobust) {
+    const RobustIntersector isect(tree, prepared, ray, moved);
+    prepared.valid = prepared.valid && isect.usable();
+    AllHitsQuery<RobustOrder> query(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack,
+                                    RobustOrder{&isect}, scratch, keep);
+    traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
+    return finish(query);
+  } else {
+    const PluckerIntersector isect(tree, prepared);
+    prepared.valid = prepared.valid && isect.usable();
+    AllHitsQuery<FastOrder> query(moved_distance(ray.tmin, moved), moved_distance(ray.tmax, moved), slack,
+                                  FastOrder{&tree}, scratch, keep);
+    traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
+    return finish(query);
+  }
 }
 
 // The stack sizes instantiated: 32, 64, 128, 256 entries (format::kMaxTreeDepth is 255).

@@ -48,7 +48,7 @@ KDT_HD bool test_leaf(const TreeRef& tree, format::Node leaf, const Intersector&
   for (uint32_t i = 0; i < count; ++i) {
     const uint32_t record = load_ref(&tree.leaf_refs[first + i]);
     Candidate c;
-    if (isect.intersect(load_triangle(&tree.triangles[record]), query.tmin, query.tmax, c)) {
+    if (isect.intersect(load_triangle(&tree.triangles[record]), record, query.tmin, query.tmax, c)) {
       c.record = record;
       if (query.accept(c)) return true;
     }
@@ -67,12 +67,21 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
   if (!ray.valid) return;
   Interval root;
   if (!clip_to_box(ray, query.tmin, query.tmax, tree.bounds_min, tree.bounds_max, root)) return;
+  if constexpr (requires { query.root_margin; }) {  // robust queries: an absolute margin as well
+    root.t0 -= query.root_margin;
+    root.t1 += query.root_margin;
+  }
 
   float slack[3];
   for (int a = 0; a < 3; ++a) slack[a] = split_slack(tree, ray, a);
 
   StackEntry stack[kStack];
   int sp = 0;
+  // Set once the ray, lying in a split plane, has pushed the other child with its own interval:
+  // from then on a pending cell may start before the current one ends, and the early end test
+  // after a leaf (the best hit lies before this cell's exit) no longer says that no pending cell
+  // holds a nearer hit; the pops still skip cells that start beyond it.
+  bool overlapping = false;
   uint32_t node_index = 0;
   float t0 = root.t0, t1 = root.t1;
   for (;;) {
@@ -89,7 +98,10 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
           node_index = above;
         } else {  // in the plane: both children hold part of the ray's path
           const EmptyChildren empty = empty_children<kMarked>(tree.nodes, node, below);
-          if (!empty.below && !empty.above && sp < kStack) stack[sp++] = StackEntry{above, t0, t1};
+          if (!empty.below && !empty.above && sp < kStack) {
+            stack[sp++] = StackEntry{above, t0, t1};
+            overlapping = true;
+          }
           node_index = empty.below ? above : below;
         }
       } else {
@@ -117,7 +129,13 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
       node = load_node(&tree.nodes[node_index]);
     }
 
-    if (test_leaf(tree, node, isect, query) || query.done_after_leaf(t1)) return;
+    if constexpr (requires { query.enter_leaf(t0, t1, t0); }) {  // all-hits queries
+      float pending = t0;  // where every later leaf starts, at the earliest
+      for (int i = 0; i < sp; ++i) pending = min_f(pending, stack[i].t0);
+      query.enter_leaf(t0, t1, pending);
+    }
+    // A cell's exit bounds the pending cells' entries only while none was pushed from a plane.
+    if (test_leaf(tree, node, isect, query) || query.done_after_leaf(overlapping ? -kInfinity : t1)) return;
 
     // Next cell from the stack; skip entries that start beyond the best hit so far.
     for (;;) {

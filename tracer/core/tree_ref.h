@@ -16,6 +16,9 @@ struct TreeRef {
   const uint32_t* leaf_refs = nullptr;
   const format::TriangleRecord* triangles = nullptr;
   const uint32_t* face_ids = nullptr;  // null = identity
+  // Robust trees only (spec/ROBUST.md), else null: per record, its vertices and filter bounds.
+  const format::RobustRecord* robust = nullptr;
+  const float* vertices = nullptr;
   float bounds_min[3] = {0, 0, 0};
   float bounds_max[3] = {0, 0, 0};
   float frame_origin[3] = {0, 0, 0};
@@ -31,16 +34,19 @@ struct TreeRef {
 };
 
 // The TreeRef of VIEW (a format::TreeView; a template, so that device code need not see the
-// reader) whose sections lie at NODES, REFS, TRIANGLES and FACE_IDS: the mapping itself on the CPU,
-// device copies on the GPU. FACE_IDS is ignored when the file has none.
+// reader) whose sections lie at NODES, REFS, TRIANGLES, FACE_IDS, ROBUST and VERTICES: the
+// mapping itself on the CPU, device copies on the GPU. Sections the file lacks are ignored.
 template <class View>
 TreeRef make_tree_ref(const View& view, const format::Node* nodes, const uint32_t* refs,
-                      const format::TriangleRecord* triangles, const uint32_t* face_ids) {
+                      const format::TriangleRecord* triangles, const uint32_t* face_ids,
+                      const format::RobustRecord* robust = nullptr, const float* vertices = nullptr) {
   TreeRef r;
   r.nodes = nodes;
   r.leaf_refs = refs;
   r.triangles = triangles;
   r.face_ids = view.face_ids.empty() ? nullptr : face_ids;
+  r.robust = view.robust_records.empty() ? nullptr : robust;
+  r.vertices = view.robust_records.empty() ? nullptr : vertices;
   for (int a = 0; a < 3; ++a) {
     r.bounds_min[a] = view.scene->bounds_min[a];
     r.bounds_max[a] = view.scene->bounds_max[a];

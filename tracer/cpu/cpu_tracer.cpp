@@ -5,6 +5,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "tracer/core/trace.h"
@@ -12,10 +13,6 @@
 #include "tracer/cpu/avx512_tracer.h"
 
 namespace kdt::tracer {
-
-TreeRef ref_of(const format::TreeView& tree) {
-  return make_tree_ref(tree, tree.nodes.data(), tree.leaf_refs.data(), tree.triangles.data(), tree.face_ids.data());
-}
 
 int hardware_threads() {
   const unsigned n = std::thread::hardware_concurrency();
@@ -34,12 +31,17 @@ constexpr size_t kChunkRays = 4096;
 constexpr size_t kProbeEvery = 32, kProbeRays = 1024;
 constexpr double kSwitchMargin = 1.08;
 
-template <Query Q, int kStack>
+template <Query Q, int kStack, bool kRobust>
 void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) {
+  auto each = [&](auto marked) {
+    constexpr bool kMarked = decltype(marked)::value;
+    for (size_t i = 0; i < count; ++i)
+      hits[i] = kRobust ? trace_ray_robust<Q, kStack, kMarked>(tree, rays[i]) : trace_ray<Q, kStack, kMarked>(tree, rays[i]);
+  };
   if (tree.marked_children) {
-    for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack, true>(tree, rays[i]);
+    each(std::true_type{});
   } else {
-    for (size_t i = 0; i < count; ++i) hits[i] = trace_ray<Q, kStack, false>(tree, rays[i]);
+    each(std::false_type{});
   }
 }
 
@@ -47,11 +49,12 @@ void trace_range(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count) 
 // or the CPU has only that.
 bool lanes_are_avx512(CpuKernel kernel) { return kernel != CpuKernel::kAvx2 && avx512_kernel_available(); }
 
-template <Query Q>
+template <Query Q, bool kRobust>
 void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit> hits, int threads,
                CpuKernel kernel) {
   const TreeRef& tree = prepared.ref;
-  if (!tree.marked_children) kernel = CpuKernel::kScalar;  // the lane kernels read marked nodes only
+  // The lane kernels read marked nodes only, and test leaves in the fast mode only.
+  if (!tree.marked_children || kRobust) kernel = CpuKernel::kScalar;
   const LeafBlocks* blocks = prepared.blocked ? &prepared.blocks : nullptr;
   const auto wide_range = lanes_are_avx512(kernel) ? trace_range_avx512 : trace_range_avx2;
   with_stack_size(tree.max_depth, [&](auto stack_size) {
@@ -64,7 +67,7 @@ void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit
         if (use_wide) {
           wide_range(tree, rays.data() + begin, hits.data() + begin, count, Q, LeafWait::kBySize, blocks);
         } else {
-          trace_range<Q, kStack>(tree, rays.data() + begin, hits.data() + begin, count);
+          trace_range<Q, kStack, kRobust>(tree, rays.data() + begin, hits.data() + begin, count);
         }
       };
       auto ns_per_ray = [&](bool use_wide, size_t begin, size_t count) {  // run, timed
@@ -156,23 +159,71 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel, LeafBlocksMode b
 }
 
 void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
-               int threads, CpuKernel kernel) {
+               int threads, CpuKernel kernel, bool robust) {
   if (hits.size() != rays.size()) throw std::invalid_argument("trace_cpu: hits and rays differ in size");
   if (rays.empty()) return;  // before building blocks for nothing
-  trace_cpu(prepare_cpu_tree(tree, kernel), rays, hits, query, threads, kernel);
+  trace_cpu(prepare_cpu_tree(tree, kernel), rays, hits, query, threads, kernel, robust);
 }
 
 void trace_cpu(const CpuTree& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
-               int threads, CpuKernel kernel) {
+               int threads, CpuKernel kernel, bool robust) {
   if (hits.size() != rays.size()) throw std::invalid_argument("trace_cpu: hits and rays differ in size");
+  if (robust && !tree.ref.robust)
+    throw std::invalid_argument("robust tracing needs a tree built with kdbuild --robust (it has no ROBUST_RECORDS section)");
   kernel = resolve_cpu_kernel(kernel);
   if (rays.empty()) return;
   if (threads <= 0) threads = hardware_threads();
-  if (query == Query::kAny) {
-    trace_all<Query::kAny>(tree, rays, hits, threads, kernel);
+  auto run = [&](auto q, auto exact) {
+    trace_all<decltype(q)::value, decltype(exact)::value>(tree, rays, hits, threads, kernel);
+  };
+  using Closest = std::integral_constant<Query, Query::kClosest>;
+  using Any = std::integral_constant<Query, Query::kAny>;
+  if (robust) {
+    query == Query::kAny ? run(Any{}, std::true_type{}) : run(Closest{}, std::true_type{});
   } else {
-    trace_all<Query::kClosest>(tree, rays, hits, threads, kernel);
+    query == Query::kAny ? run(Any{}, std::false_type{}) : run(Closest{}, std::false_type{});
   }
+}
+
+void trace_cpu_all(const CpuTree& prepared, std::span<const Ray> rays, const AllHitsOut& out, int threads,
+                   bool robust) {
+  const TreeRef& tree = prepared.ref;
+  if (out.keep < 0 || out.counts.size() != rays.size() || out.flags.size() != rays.size() ||
+      out.hits.size() != rays.size() * size_t(out.keep))
+    throw std::invalid_argument("trace_cpu_all: output sizes do not match the rays");
+  if (robust && !tree.robust)
+    throw std::invalid_argument("robust tracing needs a tree built with kdbuild --robust (it has no ROBUST_RECORDS section)");
+  if (rays.empty()) return;
+  if (threads <= 0) threads = hardware_threads();
+  with_stack_size(tree.max_depth, [&](auto stack_size) {
+    constexpr int kStack = decltype(stack_size)::value;
+    std::atomic<size_t> next{0};
+    auto worker = [&] {
+      std::vector<Candidate> scratch(size_t(std::max(out.keep, 1)));
+      auto one = [&](auto marked, auto exact, size_t i) {
+        out.counts[i] = trace_ray_all<kStack, decltype(marked)::value, decltype(exact)::value>(
+            tree, rays[i], out.hits.data() + i * size_t(out.keep), scratch.data(), out.keep, out.flags[i]);
+      };
+      for (;;) {
+        const size_t begin = next.fetch_add(kChunkRays, std::memory_order_relaxed);
+        if (begin >= rays.size()) return;
+        const size_t end = std::min(rays.size(), begin + kChunkRays);
+        for (size_t i = begin; i < end; ++i) {
+          if (tree.marked_children) {
+            robust ? one(std::true_type{}, std::true_type{}, i) : one(std::true_type{}, std::false_type{}, i);
+          } else {
+            robust ? one(std::false_type{}, std::true_type{}, i) : one(std::false_type{}, std::false_type{}, i);
+          }
+        }
+      }
+    };
+    const size_t chunks = (rays.size() + kChunkRays - 1) / kChunkRays;
+    const int n = int(std::min<size_t>(size_t(threads), chunks));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < n; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+  });
 }
 
 }  // namespace kdt::tracer

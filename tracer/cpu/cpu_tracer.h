@@ -9,12 +9,10 @@
 #include "tracer/core/ray.h"
 #include "tracer/core/tree_ref.h"
 #include "tracer/cpu/leaf_blocks.h"
+#include "tracer/host_tree.h"  // ref_of
 #include "tracer/node_lines.h"
 
 namespace kdt::tracer {
-
-// The core's view of a (host-resident) tree.
-TreeRef ref_of(const format::TreeView& tree);
 
 // Hardware threads, at least 1.
 int hardware_threads();
@@ -67,10 +65,22 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAut
 
 // Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores. KERNEL should
 // be the one TREE was prepared for (a tree prepared for the scalar kernel traces without blocks).
+// ROBUST: the exact answers of spec/ROBUST.md (the tree must have its robust sections; the scalar
+// kernel runs).
 void trace_cpu(const CpuTree& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
-               int threads, CpuKernel kernel = CpuKernel::kAuto);
+               int threads, CpuKernel kernel = CpuKernel::kAuto, bool robust = false);
+// Every crossing of each ray (spec/ROBUST.md's all and count queries): COUNTS[i] and FLAGS[i] for
+// RAYS[i], and its KEEP nearest hits at HITS[i * KEEP ...] (KEEP may be 0: counts only). The
+// scalar kernel; ROBUST as for trace_cpu.
+struct AllHitsOut {
+  std::span<Hit> hits;  // rays.size() * keep
+  std::span<uint32_t> counts, flags;
+  int keep = 0;
+};
+void trace_cpu_all(const CpuTree& tree, std::span<const Ray> rays, const AllHitsOut& out, int threads, bool robust);
+
 // The same for a one-off trace: prepares TREE first.
 void trace_cpu(const TreeRef& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
-               int threads, CpuKernel kernel = CpuKernel::kAuto);
+               int threads, CpuKernel kernel = CpuKernel::kAuto, bool robust = false);
 
 }  // namespace kdt::tracer

@@ -65,6 +65,7 @@ struct Lanes {
   alignas(16) unsigned char query[W][sizeof(Q)];
   size_t ray_index[W];
   unsigned live = 0;
+  unsigned overlapping = 0;  // traverse_stack's flag of the same name, per lane
   // With kWaitForLeaves, a lane at a non-empty leaf waits while its leaf's memory is prefetched.
   unsigned wait_refs = 0, wait_triangles = 0;
   format::Node waiting_leaf[W];  // the leaf a waiting lane is at
@@ -227,6 +228,7 @@ template <class Isa, class Q, int kStack>
   lanes.t0[k] = feed.t0[j];
   lanes.t1[k] = feed.t1[j];
   lanes.moved[k] = feed.moved[j];
+  lanes.overlapping &= ~(1u << k);
   lanes.node[k] = 0;
   lanes.sp[k] = 0;
 }
@@ -301,7 +303,7 @@ template <class Q>
 // pop, skipping entries that start beyond the best hit. False when the ray is done.
 template <class L, class Q>
 [[gnu::always_inline]] inline bool pop_after_leaf(L& lanes, int k, bool stop, const Q& query) {
-  if (stop || query.done_after_leaf(lanes.t1[k])) return false;
+  if (stop || query.done_after_leaf((lanes.overlapping >> k) & 1u ? -kInfinity : lanes.t1[k])) return false;
   while (lanes.sp[k] > 0) {
     const int s = --lanes.sp[k];
     const StackEntry e = lanes.stacked(s, k);
@@ -392,6 +394,7 @@ template <class Isa, class Q, int kStack>
   next = select(parallel, select(origin_above | (in_plane & empty_below), above, below), next);
   const vint sp = vint::load(lanes.sp);
   const vbool push = (sp < vint::broadcast(kStack)) & (push_both | push_plane);
+  lanes.overlapping |= (push & push_plane).bits();
   Isa::push(lanes.stack, sp, push, select(parallel, above, far_child), select(parallel, t0, max(t0, split_lo)), t1);
   select(push, sp + one, sp).store(lanes.sp);
   select(inner, next, node).store(lanes.node);

@@ -1,0 +1,154 @@
+// The robust mode against what exactness implies on closed meshes, whatever the arithmetic: every
+// full line crosses a closed surface an even number of times, including lines that pass exactly
+// through vertices and along which axis-parallel rays graze edges; the closest hit is the first of
+// all hits; and on rays away from edges it agrees with the fast mode. (The exact referee,
+// bench/referee, compares it crossing by crossing: tests/referee.)
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "builder/build.h"
+#include "test_meshes.h"
+#include "test_rays.h"
+#include "trace_helpers.h"
+
+using namespace kdt;
+using namespace kdt::test;
+using tracer::Ray;
+
+namespace {
+
+constexpr float kFar = 3e38f;
+
+// Full lines (t over almost all floats) through random box points in random directions.
+std::vector<Ray> random_lines(const format::SceneInfo& s, size_t n, uint32_t seed) {
+  auto rays = rays_from_inside(s, n, seed);
+  for (auto& r : rays) {
+    r.tmin = -kFar;
+    r.tmax = kFar;
+  }
+  return rays;
+}
+
+// Full lines through mesh vertices exactly: o_i = fl(v_i - delta_i) with |delta_i| <= |v_i| / 2, so
+// that d_i = v_i - o_i is exact (Sterbenz), or o_i = v_i - delta_i exactly where v_i = 0; and
+// axis-parallel lines through a vertex's other two coordinates.
+std::vector<Ray> vertex_lines(const builder::TriangleSoup& soup, size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> half(-0.5f, 0.5f);
+  std::vector<Ray> rays;
+  for (size_t k = 0; k < n; ++k) {
+    const auto& v = soup.vertices[rng() % soup.vertices.size()];
+    Ray r{};
+    if (k % 4 == 3) {
+      const int axis = int(k / 4 % 3);
+      for (int a = 0; a < 3; ++a) r.o[a] = v[a];
+      r.d[axis] = k % 8 == 3 ? 1.0f : -1.0f;
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        const float delta = v[a] == 0.0f ? half(rng) : v[a] * half(rng);
+        r.o[a] = v[a] - delta;
+        r.d[a] = v[a] - r.o[a];  // exact
+      }
+    }
+    r.tmin = -kFar;
+    r.tmax = kFar;
+    rays.push_back(r);
+  }
+  return rays;
+}
+
+struct Counts {
+  std::vector<uint32_t> counts, flags;
+  std::vector<tracer::Hit> hits;
+};
+
+Counts count_all(const format::TreeData& tree, const std::vector<Ray>& rays, bool robust, int keep) {
+  const tracer::CpuTree prepared = tracer::prepare_cpu_tree(tracer::ref_of(format::view_of(tree)));
+  Counts c;
+  c.counts.resize(rays.size());
+  c.flags.resize(rays.size());
+  c.hits.resize(rays.size() * size_t(keep));
+  tracer::trace_cpu_all(prepared, rays, {c.hits, c.counts, c.flags, keep}, 0, robust);
+  return c;
+}
+
+size_t odd_counts(const Counts& c) {
+  size_t odd = 0;
+  for (uint32_t n : c.counts) odd += n % 2;
+  return odd;
+}
+
+}  // namespace
+
+TEST_CASE("robust mode: every line crosses a closed mesh an even number of times", "[tracer][robust]") {
+  const size_t n = kSanitized ? 2000 : 20000;
+  for (const char* name : {"spot.ply", "teapot.ply"}) {
+    const auto soup = builder::load_mesh(mesh_path(name));
+    builder::BuildOptions options;
+    options.robust = true;
+    const auto tree = builder::build_tree(soup, options);
+    REQUIRE(tree.robust_records.size() == tree.triangles.size());
+    for (const auto& [kind, rays] : {std::pair{"random lines", random_lines(tree.scene, n, 3)},
+                                     std::pair{"lines through vertices", vertex_lines(soup, n, 4)}}) {
+      INFO(name << ", " << kind);
+      const Counts robust = count_all(tree, rays, true, 0);
+      CHECK(odd_counts(robust) == 0);
+      size_t uncertain = 0, crossings = 0;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        uncertain += robust.flags[i] != 0;
+        crossings += robust.counts[i];
+      }
+      CHECK(uncertain == 0);
+      CHECK(crossings > rays.size());  // most lines cross the mesh
+      const Counts fast = count_all(tree, rays, false, 0);
+      WARN(name << ", " << kind << ": odd crossing counts of the fast mode: " << odd_counts(fast) << " of "
+                << rays.size() << " lines; of the robust mode: " << odd_counts(robust));
+    }
+  }
+}
+
+TEST_CASE("robust mode: the closest hit is the first of all hits, and the fast mode's away from edges",
+          "[tracer][robust]") {
+  const size_t n = kSanitized ? 1000 : 10000;
+  const auto soup = builder::load_mesh(mesh_path("teapot.ply"));
+  builder::BuildOptions options;
+  options.robust = true;
+  const auto tree = builder::build_tree(soup, options);
+  const auto ref = tracer::ref_of(format::view_of(tree));
+  for (const bool at_vertices : {false, true}) {
+    const auto rays = at_vertices ? vertex_lines(soup, n, 7) : rays_from_outside(tree.scene, n, 5);
+    std::vector<tracer::Hit> robust(rays.size()), fast(rays.size());
+    tracer::trace_cpu(ref, rays, robust, tracer::Query::kClosest, 0, tracer::CpuKernel::kAuto, true);
+    tracer::trace_cpu(ref, rays, fast, tracer::Query::kClosest, 0);
+    const Counts all = count_all(tree, rays, true, 4);
+    size_t differ = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      INFO("ray " << i);
+      REQUIRE(robust[i].prim == all.hits[4 * i].prim);
+      REQUIRE(robust[i].t == all.hits[4 * i].t);
+      REQUIRE((robust[i].prim == tracer::kNoHit) == (all.counts[i] == 0));
+      differ += robust[i].prim != fast[i].prim;
+    }
+    // Occlusion agrees with closest: some hit exactly when there is a closest one.
+    std::vector<tracer::Hit> any(rays.size());
+    tracer::trace_cpu(ref, rays, any, tracer::Query::kAny, 0, tracer::CpuKernel::kAuto, true);
+    for (size_t i = 0; i < rays.size(); ++i) REQUIRE((any[i].prim == tracer::kNoHit) == (robust[i].prim == tracer::kNoHit));
+    // The modes disagree only near edges and vertices: rarely on random rays.
+    WARN("closest hit: robust and fast differ on " << differ << " of " << rays.size()
+                                                   << (at_vertices ? " lines through vertices" : " random rays"));
+    if (!at_vertices) CHECK(differ <= rays.size() / 100);
+  }
+}
+
+TEST_CASE("robust mode needs a robust tree", "[tracer][robust]") {
+  const auto soup = builder::load_mesh(mesh_path("spot.ply"));
+  const auto tree = builder::build_tree(soup, {});
+  const auto rays = rays_from_outside(tree.scene, 10, 1);
+  std::vector<tracer::Hit> hits(rays.size());
+  CHECK_THROWS_AS(tracer::trace_cpu(tracer::ref_of(format::view_of(tree)), rays, hits, tracer::Query::kClosest, 0,
+                                    tracer::CpuKernel::kAuto, true),
+                  std::invalid_argument);
+}
