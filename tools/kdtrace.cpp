@@ -38,6 +38,7 @@ struct Options {
   std::string device = "auto", devices = "all";
   int threads = 0, repeat = 1;
   bool occlusion = false;
+  bool robust = false;  // spec/ROBUST.md's exact answers (a tree built with kdbuild --robust)
   bool stream = false;  // GPU: always stream rays in batches (as for sets larger than the card)
   CpuKernel cpu_kernel = CpuKernel::kAuto;
   LeafBlocksMode leaf_blocks = LeafBlocksMode::kBySize;
@@ -86,7 +87,7 @@ Timed trace_on_cpu(const format::TreeView& tree, std::span<const Ray> rays, std:
   const double t0 = now_ms();
   const CpuTree prepared = prepare_cpu_tree(ref_of(tree), kernel, opt.leaf_blocks, opt.node_order);  // like a GPU upload: not timed
   const double prepare_ms = now_ms() - t0;
-  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel); });
+  r.trace_ms = time_repeated(opt.repeat, [&] { trace_cpu(prepared, rays, hits, query, threads, kernel, opt.robust); });
   r.extra = "threads=" + std::to_string(threads) + " cpu_kernel=" + cpu_kernel_name(kernel) +
             " leaf_blocks=" + (prepared.blocked ? "1" : "0") + " node_order=" + node_order_name(opt.node_order) +
             " prepare_ms=" + std::to_string(prepare_ms);
@@ -319,6 +320,9 @@ int main(int argc, char** argv) {
   app.add_option("--devices", opt.devices, "GPUs to use: all or a list such as 0,1");
   app.add_option("--threads", opt.threads, "CPU threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--occlusion", opt.occlusion, "any-hit (occlusion) queries instead of closest hit");
+  app.add_flag("--robust", opt.robust,
+               "exact answers (spec/ROBUST.md: exactly one hit per crossing at shared edges and vertices, the exact "
+               "nearest triangle); needs a tree built with kdbuild --robust");
   std::map<std::string, CpuKernel> cpu_kernels;
   for (const CpuKernel k : {CpuKernel::kAuto, CpuKernel::kScalar, CpuKernel::kAvx512, CpuKernel::kAvx2, CpuKernel::kAdaptive})
     cpu_kernels[cpu_kernel_name(k)] = k;

@@ -22,9 +22,9 @@ using namespace kdt::test;
 namespace {
 
 std::vector<tracer::Hit> run(const tracer::TreeRef& ref, const std::vector<tracer::Ray>& rays, tracer::Query q,
-                             tracer::CpuKernel kernel, int threads) {
+                             tracer::CpuKernel kernel, int threads, bool robust = false) {
   std::vector<tracer::Hit> hits(rays.size());
-  tracer::trace_cpu(ref, rays, hits, q, threads, kernel);
+  tracer::trace_cpu(ref, rays, hits, q, threads, kernel, robust);
   return hits;
 }
 
@@ -33,7 +33,7 @@ struct WideKernel {
   tracer::CpuKernel kernel;
   bool available;
   void (*trace_range)(const tracer::TreeRef&, const tracer::Ray*, tracer::Hit*, size_t, tracer::Query,
-                      tracer::LeafWait, const tracer::LeafBlocks*);
+                      tracer::LeafWait, const tracer::LeafBlocks*, bool);
 };
 
 std::vector<WideKernel> wide_kernels() {
@@ -64,7 +64,9 @@ TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][
     for (const char* name : {"bunny_res4.ply", "spot.ply", "teapot.ply"}) {
       SECTION(std::string(wide.name) + ", " + name) {
         const auto soup = builder::load_mesh(mesh_path(name));
-        const auto tree = builder::build_tree(soup, {});
+        builder::BuildOptions options;
+        options.robust = true;  // the fast mode ignores the robust sections
+        const auto tree = builder::build_tree(soup, options);
         tracer::TreeRef ref = tracer::ref_of(format::view_of(tree));
         REQUIRE(tracer::leaves_disjoint(ref));
         const tracer::LeafBlocks leaf_blocks = tracer::make_leaf_blocks(ref);
@@ -75,7 +77,7 @@ TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][
           std::vector<tracer::Hit> hits(8);
           const auto rays = rays_from_outside(tree.scene, hits.size(), 30);
           CHECK_THROWS_AS(wide.trace_range(ref, rays.data(), hits.data(), rays.size(), tracer::Query::kClosest,
-                                           tracer::LeafWait::kOff, nullptr),
+                                           tracer::LeafWait::kOff, nullptr, false),
                           std::invalid_argument);
         }
         for (uint32_t depth : {ref.max_depth, 40u, 100u, 200u}) {  // stacks of 32, 64, 128, 256
@@ -83,16 +85,19 @@ TEST_CASE("the lane kernels give the scalar core's hits bit for bit", "[tracer][
           for (const auto& rays : {rays_from_outside(tree.scene, n, 31), rays_from_inside(tree.scene, n, 32),
                                    rays_from_outside(tree.scene, 37, 33)}) {  // 37: lanes idle at the end
             for (const auto q : {tracer::Query::kClosest, tracer::Query::kAny}) {
-              const auto scalar = run(ref, rays, q, tracer::CpuKernel::kScalar, 1);
-              INFO(wide.name << ", " << name << ", stack for depth " << depth << ", " << rays.size() << " rays, query " << int(q));
-              CHECK(differing_hits(scalar, run(ref, rays, q, wide.kernel, 1)) == 0);
-              CHECK(differing_hits(scalar, run(ref, rays, q, wide.kernel, 2)) == 0);
-              for (const auto wait : {tracer::LeafWait::kOff, tracer::LeafWait::kOn}) {  // both leaf paths
-                for (const tracer::LeafBlocks* blocks : {static_cast<const tracer::LeafBlocks*>(nullptr), &leaf_blocks}) {
-                  INFO("leaf wait " << int(wait) << ", leaf blocks " << (blocks ? "on" : "off"));
-                  std::vector<tracer::Hit> hits(rays.size());
-                  wide.trace_range(marked_ref, rays.data(), hits.data(), rays.size(), q, wait, blocks);
-                  CHECK(differing_hits(scalar, hits) == 0);
+              for (const bool robust : {false, true}) {
+                const auto scalar = run(ref, rays, q, tracer::CpuKernel::kScalar, 1, robust);
+                INFO(wide.name << ", " << name << ", stack for depth " << depth << ", " << rays.size() << " rays, query "
+                               << int(q) << (robust ? ", robust" : ", fast"));
+                CHECK(differing_hits(scalar, run(ref, rays, q, wide.kernel, 1, robust)) == 0);
+                CHECK(differing_hits(scalar, run(ref, rays, q, wide.kernel, 2, robust)) == 0);
+                for (const auto wait : {tracer::LeafWait::kOff, tracer::LeafWait::kOn}) {  // both leaf paths
+                  for (const tracer::LeafBlocks* blocks : {static_cast<const tracer::LeafBlocks*>(nullptr), &leaf_blocks}) {
+                    INFO("leaf wait " << int(wait) << ", leaf blocks " << (blocks ? "on" : "off"));
+                    std::vector<tracer::Hit> hits(rays.size());
+                    wide.trace_range(marked_ref, rays.data(), hits.data(), rays.size(), q, wait, blocks, robust);
+                    CHECK(differing_hits(scalar, hits) == 0);
+                  }
                 }
               }
             }

@@ -37,12 +37,18 @@ namespace kdt::tracer {
 inline constexpr float kUnitRoundoff = 5.9604644775390625e-08f;  // 2^-24
 inline constexpr float kSideError = 24.0f * kUnitRoundoff;
 inline constexpr float kDistanceError = 24.0f * kUnitRoundoff;
+inline constexpr float kThinNormal = 0x1p-28f;  // the normal's double rounding, relative to edge_bound^2
 
 class RobustIntersector {
  public:
   // RAY as given; PREPARED its set-up, its origin possibly moved by MOVED (far_origin.h).
   KDT_HD RobustIntersector(const TreeRef& tree, const PreparedRay& prepared, const Ray& ray, double moved)
-      : fast_(tree, prepared),
+      : RobustIntersector(tree, PluckerIntersector(tree, prepared), prepared.o, ray, moved) {}
+
+  // The same from the ray's Plücker line FAST, formed elsewhere from the (moved) origin ORIGIN.
+  KDT_HD RobustIntersector(const TreeRef& tree, const PluckerIntersector& fast, const float* origin, const Ray& ray,
+                           double moved)
+      : fast_(fast),
         o_{ray.o[0], ray.o[1], ray.o[2]},
         d_{ray.d[0], ray.d[1], ray.d[2]},
         tmin_(ray.tmin),
@@ -55,7 +61,7 @@ class RobustIntersector {
     // The moved origin's rounding, in the records' unit (0 for an origin as given).
     const float move_error = moved == 0.0 ? 0.0f
                                           : kUnitRoundoff * tree.record_unit *
-                                                max_f(max_f(abs_f(prepared.o[0]), abs_f(prepared.o[1])), abs_f(prepared.o[2]));
+                                                max_f(max_f(abs_f(origin[0]), abs_f(origin[1])), abs_f(origin[2]));
     const float oe[3] = {abs_f(o.x) + move_error, abs_f(o.y) + move_error, abs_f(o.z) + move_error};
     const float de[3] = {abs_f(d.x), abs_f(d.y), abs_f(d.z)};
     d_max_ = max_f(max_f(de[0], de[1]), de[2]);
@@ -111,6 +117,10 @@ class RobustIntersector {
   }
 
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids_ ? face_ids_[record] : record; }
+  // The filter's ray terms (the lane kernels' 8-wide filter repeats its float steps).
+  KDT_HD float direction_max() const { return d_max_; }
+  KDT_HD float moment_max() const { return m_max_; }
+  KDT_HD const float* origin_error() const { return o_err_; }
   KDT_HD double moved() const { return moved_; }
 
  private:
@@ -130,7 +140,7 @@ class RobustIntersector {
   KDT_HD bool distance(const format::TriangleRecord& tri, const format::RobustRecord& rr, uint32_t record,
                        Candidate& hit) const {
     const Vec3 n = make_vec3(tri.normal), o = fast_.origin(), d = fast_.direction();
-    const float thin = 0x1p-28f * rr.edge_bound * rr.edge_bound;
+    const float thin = kThinNormal * rr.edge_bound * rr.edge_bound;
     const float na[3] = {abs_f(n.x) + thin, abs_f(n.y) + thin, abs_f(n.z) + thin};
     const float num = dot(n, make_vec3(tri.v0) - o), den = dot(n, d);
     const float num_err = kDistanceError * (na[0] * (abs_f(tri.v0[0]) + o_err_[0]) + na[1] * (abs_f(tri.v0[1]) + o_err_[1]) +

@@ -41,9 +41,10 @@ struct RobustQueryBase {
   KDT_HD RobustQueryBase(float t0, float t1, float slack, const RobustIntersector* i)
       : tmin(t0), tmax(min_f(t1, kFloatMax)), root_margin(slack), isect(i), best{}, found(false) {}
 
+  // In the moved frame, as every query's (far_origin.h's unmoved_hit takes it back).
   KDT_HD Hit result(const TreeRef& tree) const {
     if (!found) return Hit{kInfinity, kNoHit, 0.0f, 0.0f};
-    return unmoved_hit(Hit{best.t, tree.face_id(best.record), best.u, best.v}, isect->moved());
+    return Hit{best.t, tree.face_id(best.record), best.u, best.v};
   }
 };
 
@@ -58,9 +59,9 @@ struct RobustClosestQuery : RobustQueryBase {
     }
     return false;
   }
-  // A later cell holds no nearer hit once the best one lies before this cell's exit for certain.
-  KDT_HD bool done_after_leaf(float cell_far) const {
-    const float exit_low = cell_far - 2.0f * (root_margin + abs_f(cell_far) * kSplitSlack);
+  // A later cell holds no nearer hit once the best one lies before this cell's exact exit for
+  // certain: before EXIT_LOW (traverse_stack's lower bound of it).
+  KDT_HD bool done_after_leaf(float /*cell_far*/, float exit_low) const {
     return found && best.t + best.t_error < exit_low;
   }
 
@@ -81,8 +82,11 @@ struct RobustAnyQuery : RobustQueryBase {
     found = true;
     return true;
   }
-  KDT_HD bool done_after_leaf(float) const { return found; }
+  KDT_HD bool done_after_leaf(float, float) const { return found; }
 };
+
+template <class Q>
+inline constexpr bool kIsRobustQuery = requires(Q q) { q.isect; };
 
 template <Query Q>
 struct RobustQueryFor;

@@ -43,7 +43,7 @@ KDT_HD Hit trace_ray_robust(const TreeRef& tree, const Ray& ray) {
   for (int a = 0; a < 3; ++a) slack = max_f(slack, split_slack(tree, prepared, a));
   typename RobustQueryFor<Q>::type query(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack, &isect);
   traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
-  return query.result(tree);
+  return unmoved_hit(query.result(tree), moved);
 }
 
 // Every crossing of RAY in [tmin, tmax] (all_hits.h): returns their number and writes the KEEP

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "tracer/core/hd.h"
 #include "tracer/core/intersection.h"
@@ -31,6 +32,15 @@ struct StackEntry {
   uint32_t node;
   float t0, t1;
 };
+
+// Robust queries end the traversal after a leaf only once the best hit lies before the cell's
+// exact exit for certain (robust_queries.h): they take, besides the cell's widened exit t1, a
+// lower bound of the exact one, t1_low (its last split's t_split - delta), carried on the stack.
+struct BoundedStackEntry : StackEntry {
+  float t1_low;
+};
+template <class QueryState>
+inline constexpr bool kBoundedExit = requires(const QueryState& q) { q.done_after_leaf(0.0f, 0.0f); };
 
 // Split distances (split - o) / d carry rounding errors of a few ulps of (|split| + |o|) / |d|.
 // Each child's interval is widened by that much on AXIS, so that a cell the ray only clips at a
@@ -75,7 +85,17 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
   float slack[3];
   for (int a = 0; a < 3; ++a) slack[a] = split_slack(tree, ray, a);
 
-  StackEntry stack[kStack];
+  constexpr bool kBounded = kBoundedExit<QueryState>;
+  using Entry = std::conditional_t<kBounded, BoundedStackEntry, StackEntry>;
+  auto entry = [&](uint32_t n, float e0, float e1, float e1_low) {
+    Entry e;
+    e.node = n;
+    e.t0 = e0;
+    e.t1 = e1;
+    if constexpr (kBounded) e.t1_low = e1_low;
+    return e;
+  };
+  Entry stack[kStack];
   int sp = 0;
   // Set once the ray, lying in a split plane, has pushed the other child with its own interval:
   // from then on a pending cell may start before the current one ends, and the early end test
@@ -84,6 +104,9 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
   bool overlapping = false;
   uint32_t node_index = 0;
   float t0 = root.t0, t1 = root.t1;
+  // The box's exact exit lies above its widened clip by at most the clip's and the root's margins.
+  float t1_low = root.t1 - 3.0f * kBoxClipMargin * abs_f(root.t1);
+  if constexpr (requires { query.root_margin; }) t1_low -= 2.0f * query.root_margin;
   for (;;) {
     format::Node node = load_node(&tree.nodes[node_index]);
     while (!node.is_leaf()) {
@@ -99,7 +122,7 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
         } else {  // in the plane: both children hold part of the ray's path
           const EmptyChildren empty = empty_children<kMarked>(tree.nodes, node, below);
           if (!empty.below && !empty.above && sp < kStack) {
-            stack[sp++] = StackEntry{above, t0, t1};
+            stack[sp++] = entry(above, t0, t1, t1_low);
             overlapping = true;
           }
           node_index = empty.below ? above : below;
@@ -120,10 +143,11 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
           const bool near_empty = positive ? empty.below : empty.above;
           const bool far_empty = positive ? empty.above : empty.below;
           const float far_t0 = max_f(t0, t_split - delta);
-          if (!(near_empty || far_empty) && sp < kStack) stack[sp++] = StackEntry{far_child, far_t0, t1};
+          if (!(near_empty || far_empty) && sp < kStack) stack[sp++] = entry(far_child, far_t0, t1, t1_low);
           node_index = near_empty ? far_child : near_child;
           t0 = near_empty ? far_t0 : t0;
           t1 = near_empty ? t1 : min_f(t1, t_split + delta);
+          if constexpr (kBounded) t1_low = near_empty ? t1_low : min_f(t1_low, t_split - delta);
         }
       }
       node = load_node(&tree.nodes[node_index]);
@@ -135,16 +159,22 @@ KDT_HD void traverse_stack(const TreeRef& tree, const PreparedRay& ray, const In
       query.enter_leaf(t0, t1, pending);
     }
     // A cell's exit bounds the pending cells' entries only while none was pushed from a plane.
-    if (test_leaf(tree, node, isect, query) || query.done_after_leaf(overlapping ? -kInfinity : t1)) return;
+    if (test_leaf(tree, node, isect, query)) return;
+    if constexpr (kBounded) {
+      if (query.done_after_leaf(overlapping ? -kInfinity : t1, overlapping ? -kInfinity : t1_low)) return;
+    } else {
+      if (query.done_after_leaf(overlapping ? -kInfinity : t1)) return;
+    }
 
     // Next cell from the stack; skip entries that start beyond the best hit so far.
     for (;;) {
       if (sp == 0) return;
-      const StackEntry e = stack[--sp];
+      const Entry e = stack[--sp];
       if (e.t0 <= query.tmax) {
         node_index = e.node;
         t0 = e.t0;
         t1 = e.t1;
+        if constexpr (kBounded) t1_low = e.t1_low;
         break;
       }
     }

@@ -17,7 +17,7 @@ namespace kdt::tracer {
 
 bool avx2_kernel_available() { return false; }
 bool avx2_splits_vectors() { return false; }
-void trace_range_avx2(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait, const LeafBlocks*) {
+void trace_range_avx2(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait, const LeafBlocks*, bool) {
   throw std::logic_error("trace_range_avx2: not compiled in (needs GCC on x86-64)");
 }
 
@@ -109,11 +109,12 @@ struct Avx2 {
   // Every lane writes its free slot sp, pushing or not: only the pushing lanes then count it, so
   // the others' writes land above their stack tops. No loop over the pushing lanes: its trip
   // count is unpredictable. One 16-byte store per lane (bench/LOG.md).
-  [[gnu::always_inline]] static void push(StackSlot (*stack)[kLanes], vint sp, vbool, vint node, vfloat t0, vfloat t1) {
+  [[gnu::always_inline]] static void push(StackSlot (*stack)[kLanes], vint sp, vbool, vint node, vfloat t0, vfloat t1,
+                                          vfloat t1_low) {
     const __m256 nodes = _mm256_castsi256_ps(node.v);
     const __m256 node_t0_lo = _mm256_unpacklo_ps(nodes, t0.v), node_t0_hi = _mm256_unpackhi_ps(nodes, t0.v);
-    const __m256 t1_lo = _mm256_unpacklo_ps(t1.v, t1.v), t1_hi = _mm256_unpackhi_ps(t1.v, t1.v);
-    // entry[i]: the entries of lanes i (low half) and i + 4 (high half), as (node, t0, t1, t1).
+    const __m256 t1_lo = _mm256_unpacklo_ps(t1.v, t1_low.v), t1_hi = _mm256_unpackhi_ps(t1.v, t1_low.v);
+    // entry[i]: the entries of lanes i (low half) and i + 4 (high half), as (node, t0, t1, t1_low).
     const vfloat8 entry[4] = {{_mm256_shuffle_ps(node_t0_lo, t1_lo, _MM_SHUFFLE(1, 0, 1, 0))},
                               {_mm256_shuffle_ps(node_t0_lo, t1_lo, _MM_SHUFFLE(3, 2, 3, 2))},
                               {_mm256_shuffle_ps(node_t0_hi, t1_hi, _MM_SHUFFLE(1, 0, 1, 0))},
@@ -128,9 +129,9 @@ struct Avx2 {
 }  // namespace
 
 void trace_range_avx2(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
-                      LeafWait leaf_wait, const LeafBlocks* blocks) {
+                      LeafWait leaf_wait, const LeafBlocks* blocks, bool robust) {
   if (!tree.marked_children) throw std::invalid_argument("trace_range_avx2: the nodes must be marked (node_children.h)");
-  trace_range_lanes<Avx2>(tree, rays, hits, count, query, leaf_wait, blocks);
+  trace_range_lanes<Avx2>(tree, rays, hits, count, query, robust, leaf_wait, blocks);
 }
 
 #pragma GCC diagnostic pop

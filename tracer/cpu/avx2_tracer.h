@@ -21,7 +21,9 @@ bool avx2_splits_vectors();
 
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx2_kernel_available().
 // BLOCKS (optional, from make_leaf_blocks(TREE)): leaves are tested 8 triangles at a time.
+// ROBUST: spec/ROBUST.md's exact answers (TREE needs its robust sections, BLOCKS their bounds).
 void trace_range_avx2(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
-                      LeafWait leaf_wait = LeafWait::kBySize, const LeafBlocks* blocks = nullptr);
+                      LeafWait leaf_wait = LeafWait::kBySize, const LeafBlocks* blocks = nullptr,
+                      bool robust = false);
 
 }  // namespace kdt::tracer

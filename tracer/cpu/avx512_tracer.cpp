@@ -16,7 +16,7 @@ namespace kdt::tracer {
 #if !defined(KDT_AVX512_KERNEL)
 
 bool avx512_kernel_available() { return false; }
-void trace_range_avx512(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait, const LeafBlocks*) {
+void trace_range_avx512(const TreeRef&, const Ray*, Hit*, size_t, Query, LeafWait, const LeafBlocks*, bool) {
   throw std::logic_error("trace_range_avx512: not compiled in (needs GCC on x86-64)");
 }
 
@@ -76,17 +76,19 @@ struct Avx512 {
   }
 
   // Scalar stores for the pushing lanes only: 16-lane scatters cost more (bench/LOG.md).
-  [[gnu::always_inline]] static void push(StackSlot (*stack)[kLanes], vint sp, vbool push, vint node, vfloat t0, vfloat t1) {
+  [[gnu::always_inline]] static void push(StackSlot (*stack)[kLanes], vint sp, vbool push, vint node, vfloat t0, vfloat t1,
+                                          vfloat t1_low) {
     if (push.bits() == 0) return;
     alignas(64) int32_t node_v[kLanes], sp_v[kLanes];
-    alignas(64) float t0_v[kLanes], t1_v[kLanes];
+    alignas(64) float t0_v[kLanes], t1_v[kLanes], t1_low_v[kLanes];
     node.store(node_v);
     sp.store(sp_v);
     t0.store(t0_v);
     t1.store(t1_v);
+    t1_low.store(t1_low_v);
     for (unsigned m = push.bits(); m != 0; m &= m - 1) {
       const int k = __builtin_ctz(m);
-      stack[sp_v[k]][k].entry = StackEntry{uint32_t(node_v[k]), t0_v[k], t1_v[k]};
+      stack[sp_v[k]][k] = StackSlot{StackEntry{uint32_t(node_v[k]), t0_v[k], t1_v[k]}, t1_low_v[k]};
     }
   }
 };
@@ -94,9 +96,9 @@ struct Avx512 {
 }  // namespace
 
 void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
-                        LeafWait leaf_wait, const LeafBlocks* blocks) {
+                        LeafWait leaf_wait, const LeafBlocks* blocks, bool robust) {
   if (!tree.marked_children) throw std::invalid_argument("trace_range_avx512: the nodes must be marked (node_children.h)");
-  trace_range_lanes<Avx512>(tree, rays, hits, count, query, leaf_wait, blocks);
+  trace_range_lanes<Avx512>(tree, rays, hits, count, query, robust, leaf_wait, blocks);
 }
 
 #pragma GCC diagnostic pop

@@ -17,7 +17,9 @@ bool avx512_kernel_available();
 
 // Traces RAYS[0, COUNT) into HITS on the calling thread. Requires avx512_kernel_available().
 // BLOCKS (optional, from make_leaf_blocks(TREE)): leaves are tested 8 triangles at a time.
+// ROBUST: spec/ROBUST.md's exact answers (TREE needs its robust sections, BLOCKS their bounds).
 void trace_range_avx512(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query,
-                        LeafWait leaf_wait = LeafWait::kBySize, const LeafBlocks* blocks = nullptr);
+                        LeafWait leaf_wait = LeafWait::kBySize, const LeafBlocks* blocks = nullptr,
+                      bool robust = false);
 
 }  // namespace kdt::tracer

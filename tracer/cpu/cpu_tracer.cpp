@@ -53,8 +53,7 @@ template <Query Q, bool kRobust>
 void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit> hits, int threads,
                CpuKernel kernel) {
   const TreeRef& tree = prepared.ref;
-  // The lane kernels read marked nodes only, and test leaves in the fast mode only.
-  if (!tree.marked_children || kRobust) kernel = CpuKernel::kScalar;
+  if (!tree.marked_children) kernel = CpuKernel::kScalar;  // the lane kernels read marked nodes only
   const LeafBlocks* blocks = prepared.blocked ? &prepared.blocks : nullptr;
   const auto wide_range = lanes_are_avx512(kernel) ? trace_range_avx512 : trace_range_avx2;
   with_stack_size(tree.max_depth, [&](auto stack_size) {
@@ -65,7 +64,7 @@ void trace_all(const CpuTree& prepared, std::span<const Ray> rays, std::span<Hit
       bool confirming = false;                   // the last probe favoured the other kernel
       auto run = [&](bool use_wide, size_t begin, size_t count) {
         if (use_wide) {
-          wide_range(tree, rays.data() + begin, hits.data() + begin, count, Q, LeafWait::kBySize, blocks);
+          wide_range(tree, rays.data() + begin, hits.data() + begin, count, Q, LeafWait::kBySize, blocks, kRobust);
         } else {
           trace_range<Q, kStack, kRobust>(tree, rays.data() + begin, hits.data() + begin, count);
         }

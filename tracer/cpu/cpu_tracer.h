@@ -65,8 +65,7 @@ CpuTree prepare_cpu_tree(const TreeRef& tree, CpuKernel kernel = CpuKernel::kAut
 
 // Writes HITS[i] for RAYS[i] (HITS.size() == RAYS.size()). THREADS <= 0: all cores. KERNEL should
 // be the one TREE was prepared for (a tree prepared for the scalar kernel traces without blocks).
-// ROBUST: the exact answers of spec/ROBUST.md (the tree must have its robust sections; the scalar
-// kernel runs).
+// ROBUST: the exact answers of spec/ROBUST.md (the tree must have its robust sections).
 void trace_cpu(const CpuTree& tree, std::span<const Ray> rays, std::span<Hit> hits, Query query,
                int threads, CpuKernel kernel = CpuKernel::kAuto, bool robust = false);
 // Every crossing of each ray (spec/ROBUST.md's all and count queries): COUNTS[i] and FLAGS[i] for

@@ -4,7 +4,7 @@
 //   kLanes, kGroups; vfloat, vint, vbool (simd_avx2.h, simd_avx512.h);
 //   load_rays(rays, n, field)       the 8 fields of n <= kLanes rays, one vector per field;
 //   fetch_nodes(nodes, index, active, lo, hi)   the two words of each active lane's node;
-//   push(stack, sp, push, node, t0, t1)         stores the pushing lanes' entries at their sp.
+//   push(stack, sp, push, node, t0, t1, t1_low)  stores the pushing lanes' entries at their sp.
 // The inner-node step of tracer/core/traverse_stack.h runs for all lanes of a group at once (the
 // same float operations in the same order, so the same decisions); a lane at a leaf runs the
 // core's leaf code in scalar, or, given the tree's leaf blocks (leaf_blocks.h), the same Plücker
@@ -31,6 +31,8 @@
 #include "tracer/core/far_origin.h"
 #include "tracer/core/plucker.h"
 #include "tracer/core/queries.h"
+#include "tracer/core/robust.h"
+#include "tracer/core/robust_queries.h"
 #include "tracer/core/traverse_stack.h"
 #include "tracer/core/tree_ref.h"
 #include "tracer/cpu/leaf_blocks.h"
@@ -42,7 +44,8 @@ namespace {
 
 // One stack entry in 16 bytes, so that a push is one store per lane and a pop reads one line.
 struct alignas(16) StackSlot {
-  StackEntry entry;  // node, t0, t1, then 4 bytes of padding
+  StackEntry entry;  // node, t0, t1
+  float t1_low;      // robust queries: BoundedStackEntry::t1_low (else a copy of t1)
 };
 static_assert(sizeof(StackSlot) == 16);
 
@@ -51,11 +54,13 @@ static_assert(sizeof(StackSlot) == 16);
 template <class Isa, class Q, int kStack>
 struct Lanes {
   static constexpr int W = Isa::kLanes;
+  static constexpr bool kRobust = kIsRobustQuery<Q>;
   alignas(64) float o[3][W];      // PreparedRay::o
   alignas(64) float inv_d[3][W];  // PreparedRay::inv_d
   alignas(64) float slack[3][W];  // traverse_stack's per-axis split slack
   alignas(64) int32_t parallel[3][W];  // PreparedRay::parallel: -1 or 0
   alignas(64) float t0[W], t1[W];
+  alignas(64) float t1_low[W];  // robust queries: traverse_stack's t1_low
   alignas(64) int32_t node[W], sp[W];
   // One row more than kStack: a policy may write every lane's slot sp, pushing or not, and a full
   // stack's sp is kStack.
@@ -72,8 +77,14 @@ struct Lanes {
 
   // The lanes that take a node step or reach a leaf this round: live and not waiting.
   unsigned stepping() const { return live & ~(wait_refs | wait_triangles); }
+  // Robust queries: each lane's intersector (the queries point to it).
+  alignas(16) unsigned char robust[kRobust ? W : 1][kRobust ? sizeof(RobustIntersector) : 1];
+
   StackEntry stacked(int s, int k) const { return stack[s][k].entry; }
   Q& query_of(int k) { return *std::launder(reinterpret_cast<Q*>(query[k])); }
+  const RobustIntersector& robust_of(int k) const {
+    return *std::launder(reinterpret_cast<const RobustIntersector*>(robust[k]));
+  }
 };
 
 // Rays prepared W at a time: traverse_stack's set-up (prepare_ray, clip_to_box, split_slack, the
@@ -93,14 +104,15 @@ struct RayFeed {
 };
 
 // Entry J of FEED for RAY, whose origin is far from the box (far_origin.h), by the scalar core's
-// own set-up: prepare_ray, move_far_origin, the Plücker line, clip_to_box, split_slack. False
-// when the ray misses.
-template <class Isa>
+// own set-up: prepare_ray, move_far_origin, the Plücker line, clip_to_box, split_slack (with the
+// interval moved as trace_ray_robust, or trace_ray, moves it). False when the ray misses.
+template <bool kRobust, class Isa>
 bool feed_far_ray(const TreeRef& tree, const Ray& ray, RayFeed<Isa>& feed, int j) {
   PreparedRay p = prepare_ray(ray);
   const double moved = move_far_origin(tree, p);
   const PluckerIntersector isect(tree, p);
-  const float tmin = moved_distance(ray.tmin, moved), tmax = moved_distance(ray.tmax, moved);
+  const float tmin = kRobust ? moved_down(ray.tmin, moved) : moved_distance(ray.tmin, moved);
+  const float tmax = kRobust ? moved_up(ray.tmax, moved) : moved_distance(ray.tmax, moved);
   Interval root;
   if (!p.valid || !isect.usable() || !clip_to_box(p, tmin, min_f(tmax, kFloatMax), tree.bounds_min, tree.bounds_max, root))
     return false;
@@ -123,7 +135,7 @@ bool feed_far_ray(const TreeRef& tree, const Ray& ray, RayFeed<Isa>& feed, int j
 
 // Prepares rays [FIRST, FIRST + N) (N <= W) into FEED (emptied first); writes the hits of those
 // that do not enter the box with MISS.
-template <class Isa>
+template <bool kRobust, class Isa>
 [[gnu::always_inline]] inline void feed_rays(const TreeRef& tree, const Ray* rays, Hit* hits, size_t first, int n,
                                              const Hit& miss, RayFeed<Isa>& feed) {
   using vfloat = typename Isa::vfloat;
@@ -202,7 +214,7 @@ template <class Isa>
   for (int j = 0; j < Isa::kLanes; ++j) feed.moved[j] = 0.0;
   for (unsigned m = far.bits(); m != 0; m &= m - 1) {
     const int j = __builtin_ctz(m);
-    enter = feed_far_ray(tree, rays[first + size_t(j)], feed, j) ? enter | (1u << j) : enter & ~(1u << j);
+    enter = feed_far_ray<kRobust>(tree, rays[first + size_t(j)], feed, j) ? enter | (1u << j) : enter & ~(1u << j);
   }
   for (unsigned m = ((1u << n) - 1) & ~enter; m != 0; m &= m - 1) hits[first + unsigned(__builtin_ctz(m))] = miss;
   int size = 0;
@@ -212,12 +224,26 @@ template <class Isa>
   feed.next = 0;
 }
 
-// Lane K takes FEED's next entry (there must be one).
+// Lane K takes FEED's next entry (there must be one) of RAYS.
 template <class Isa, class Q, int kStack>
-[[gnu::always_inline]] inline void take_fed_ray(Lanes<Isa, Q, kStack>& lanes, int k, RayFeed<Isa>& feed) {
+[[gnu::always_inline]] inline void take_fed_ray(const TreeRef& tree, const Ray* rays, Lanes<Isa, Q, kStack>& lanes,
+                                                int k, RayFeed<Isa>& feed) {
   const int j = feed.order[feed.next++];
-  new (lanes.query[k]) Q(feed.tmin[j], feed.tmax[j]);
   lanes.ray_index[k] = feed.first + size_t(j);
+  if constexpr (Lanes<Isa, Q, kStack>::kRobust) {  // trace_ray_robust's set-up, from the feed's values
+    const Ray& ray = rays[lanes.ray_index[k]];
+    const double moved = feed.moved[j];
+    const float origin[3] = {feed.o[0][j], feed.o[1][j], feed.o[2][j]};
+    float line[9];
+    for (int r = 0; r < 9; ++r) line[r] = feed.plucker[r][j];
+    const auto* isect = new (lanes.robust[k]) RobustIntersector(tree, PluckerIntersector::of_line(line), origin, ray, moved);
+    const float slack = max_f(max_f(max_f(0.0f, feed.slack[0][j]), feed.slack[1][j]), feed.slack[2][j]);
+    new (lanes.query[k]) Q(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack, isect);
+    feed.t0[j] -= slack;  // traverse_stack's root margin for robust queries (the entry is taken once)
+    feed.t1[j] += slack;
+  } else {
+    new (lanes.query[k]) Q(feed.tmin[j], feed.tmax[j]);
+  }
   for (int a = 0; a < 3; ++a) {
     lanes.o[a][k] = feed.o[a][j];
     lanes.inv_d[a][k] = feed.inv_d[a][j];
@@ -227,6 +253,10 @@ template <class Isa, class Q, int kStack>
   for (int r = 0; r < 9; ++r) lanes.plucker[k][r] = feed.plucker[r][j];
   lanes.t0[k] = feed.t0[j];
   lanes.t1[k] = feed.t1[j];
+  if constexpr (Lanes<Isa, Q, kStack>::kRobust) {  // traverse_stack's root t1_low
+    const float slack = max_f(max_f(max_f(0.0f, feed.slack[0][j]), feed.slack[1][j]), feed.slack[2][j]);
+    lanes.t1_low[k] = feed.t1[j] - 3.0f * kBoxClipMargin * abs_f(feed.t1[j]) - 2.0f * slack;
+  }
   lanes.moved[k] = feed.moved[j];
   lanes.overlapping &= ~(1u << k);
   lanes.node[k] = 0;
@@ -299,11 +329,80 @@ template <class Q>
   return false;
 }
 
+// The robust mode's test_leaf on the leaf's blocks: the first step of RobustIntersector's filter
+// for up to 8 triangles at once (the same float operations in the same order), which rejects
+// nearly all of them; the rest go through the lane's RobustIntersector one by one in reference
+// order, exactly as the scalar test_leaf would pass them. RAY is the lane's Plücker line.
+template <class Q>
+[[gnu::always_inline]] inline bool test_leaf_blocks_robust(const TreeRef& tree, const LeafBlocks& blocks,
+                                                           format::Node leaf, const RobustIntersector& isect,
+                                                           const float* ray, Q& query) {
+  const uint32_t count = leaf.ref_count();
+  if (count == 0) return false;
+  auto row = [&](int r) __attribute__((always_inline)) { return vfloat8::broadcast(ray[r]); };
+  const vfloat8 ox = row(0), oy = row(1), oz = row(2), dx = row(3), dy = row(4), dz = row(5);
+  const vfloat8 mx = row(6), my = row(7), mz = row(8);
+  const vfloat8 zero = vfloat8::broadcast(0.0f), error = vfloat8::broadcast(kSideError);
+  const vfloat8 derr = vfloat8::broadcast(kDistanceError);
+  const vfloat8 oex = vfloat8::broadcast(isect.origin_error()[0]), oey = vfloat8::broadcast(isect.origin_error()[1]),
+                oez = vfloat8::broadcast(isect.origin_error()[2]);
+  const bool moved = isect.moved() != 0.0;
+  const vfloat8 d_max = vfloat8::broadcast(isect.direction_max()), m_max = vfloat8::broadcast(isect.moment_max());
+  const float* block = blocks.fields.get() + size_t(leaf.first_ref) * kRecordFloats;
+  const float* bounds = blocks.bounds.get() + size_t(leaf.first_ref) * 2;
+  for (uint32_t first = 0; first < count; first += 8) {
+    const vbool8 valid = vint8::iota() < vint8::broadcast(int32_t(count - first));
+    auto f = [&](uint32_t j) __attribute__((always_inline)) { return vfloat8::loadu(block + size_t(j) * count + first); };
+    auto side = [&](uint32_t e) __attribute__((always_inline)) {  // PluckerIntersector::side of edge E
+      const uint32_t b = 6 * e;
+      return (dx * f(b + 3) + dy * f(b + 4) + dz * f(b + 5)) + (f(b) * mx + f(b + 1) * my + f(b + 2) * mz);
+    };
+    const vfloat8 s0 = side(0), s1 = side(1), s2 = side(2);
+    const vfloat8 edge_bound = vfloat8::loadu(bounds + count + first);
+    const vfloat8 bound = error * (d_max * vfloat8::loadu(bounds + first) + m_max * edge_bound);
+    const vfloat8 neg_bound = zero - bound;
+    const vbool8 positive = (s0 > bound) | (s1 > bound) | (s2 > bound);
+    const vbool8 negative = (s0 < neg_bound) | (s1 < neg_bound) | (s2 < neg_bound);
+    vbool8 maybe = and_not(valid, positive & negative);
+    if (maybe.bits() == 0) continue;  // most blocks: every triangle certainly missed
+    if (!moved) {
+      // Crossings of the line certainly outside [tmin, the best so far] (behind the origin, beyond
+      // the best hit): RobustIntersector::distance's interval in float, doubled, so that it
+      // rejects only what the scalar test rejects.
+      const vfloat8 nx = f(21), ny = f(22), nz = f(23), v0x = f(18), v0y = f(19), v0z = f(20);
+      const vfloat8 thin = vfloat8::broadcast(kThinNormal) * edge_bound * edge_bound;
+      const vfloat8 nax = abs(nx) + thin, nay = abs(ny) + thin, naz = abs(nz) + thin;
+      const vfloat8 num = nx * (v0x - ox) + ny * (v0y - oy) + nz * (v0z - oz), den = nx * dx + ny * dy + nz * dz;
+      const vfloat8 num_err = derr * (nax * (abs(v0x) + oex) + nay * (abs(v0y) + oey) + naz * (abs(v0z) + oez));
+      const vfloat8 den_err = derr * (nax * abs(dx) + nay * abs(dy) + naz * abs(dz));
+      const vfloat8 t = num / den;
+      const vfloat8 err = (num_err + abs(t) * den_err) / (abs(den) - den_err) * vfloat8::broadcast(1.0f + 8.0f * kUnitRoundoff) +
+                          vfloat8::broadcast(kUnitRoundoff) * abs(t);
+      const vfloat8 margin = err + err;
+      const vbool8 clear = abs(den) > (den_err + den_err);
+      const vbool8 outside = clear & ((t + margin < vfloat8::broadcast(query.tmin)) | (t - margin > vfloat8::broadcast(query.tmax)));
+      maybe = and_not(maybe, outside);
+    }
+    for (unsigned m = maybe.bits(); m != 0; m &= m - 1) {
+      const uint32_t record = tree.leaf_refs[leaf.first_ref + first + uint32_t(__builtin_ctz(m))];
+      Candidate c;
+      if (isect.intersect(tree.triangles[record], record, query.tmin, query.tmax, c) && query.accept(c)) return true;
+    }
+  }
+  return false;
+}
+
 // Lane K after its leaf (STOP: the leaf test ended the query): traverse_stack's end test, then its
 // pop, skipping entries that start beyond the best hit. False when the ray is done.
 template <class L, class Q>
 [[gnu::always_inline]] inline bool pop_after_leaf(L& lanes, int k, bool stop, const Q& query) {
-  if (stop || query.done_after_leaf((lanes.overlapping >> k) & 1u ? -kInfinity : lanes.t1[k])) return false;
+  if (stop) return false;
+  const bool overlapping = (lanes.overlapping >> k) & 1u;
+  if constexpr (kBoundedExit<Q>) {
+    if (query.done_after_leaf(overlapping ? -kInfinity : lanes.t1[k], overlapping ? -kInfinity : lanes.t1_low[k])) return false;
+  } else {
+    if (query.done_after_leaf(overlapping ? -kInfinity : lanes.t1[k])) return false;
+  }
   while (lanes.sp[k] > 0) {
     const int s = --lanes.sp[k];
     const StackEntry e = lanes.stacked(s, k);
@@ -311,6 +410,7 @@ template <class L, class Q>
       lanes.node[k] = int32_t(e.node);
       lanes.t0[k] = e.t0;
       lanes.t1[k] = e.t1;
+      if constexpr (kBoundedExit<Q>) lanes.t1_low[k] = lanes.stack[s][k].t1_low;
       return true;
     }
   }
@@ -322,8 +422,15 @@ template <class Isa, class Q, int kStack>
 [[gnu::always_inline]] inline bool leaf_lane(const TreeRef& tree, const LeafBlocks* blocks,
                                              Lanes<Isa, Q, kStack>& lanes, int k, format::Node leaf) {
   Q& query = lanes.query_of(k);
-  const bool stop = blocks ? test_leaf_blocks(tree, *blocks, leaf, lanes.plucker[k], query)
-                           : test_leaf(tree, leaf, PluckerIntersector::of_line(lanes.plucker[k]), query);
+  bool stop;
+  if constexpr (Lanes<Isa, Q, kStack>::kRobust) {
+    const RobustIntersector& isect = lanes.robust_of(k);
+    stop = blocks ? test_leaf_blocks_robust(tree, *blocks, leaf, isect, lanes.plucker[k], query)
+                  : test_leaf(tree, leaf, isect, query);
+  } else {
+    stop = blocks ? test_leaf_blocks(tree, *blocks, leaf, lanes.plucker[k], query)
+                  : test_leaf(tree, leaf, PluckerIntersector::of_line(lanes.plucker[k]), query);
+  }
   return pop_after_leaf(lanes, k, stop, query);
 }
 
@@ -395,11 +502,15 @@ template <class Isa, class Q, int kStack>
   const vint sp = vint::load(lanes.sp);
   const vbool push = (sp < vint::broadcast(kStack)) & (push_both | push_plane);
   lanes.overlapping |= (push & push_plane).bits();
-  Isa::push(lanes.stack, sp, push, select(parallel, above, far_child), select(parallel, t0, max(t0, split_lo)), t1);
+  constexpr bool kBounded = kBoundedExit<Q>;
+  const vfloat t1_low = kBounded ? vfloat::load(lanes.t1_low) : t1;
+  Isa::push(lanes.stack, sp, push, select(parallel, above, far_child), select(parallel, t0, max(t0, split_lo)), t1,
+            t1_low);
   select(push, sp + one, sp).store(lanes.sp);
   select(inner, next, node).store(lanes.node);
   select(skip_near, max(t0, split_lo), t0).store(lanes.t0);
   select(and_not(both, skip_near), min(t1, split_hi), t1).store(lanes.t1);
+  if constexpr (kBounded) select(and_not(both, skip_near), min(t1_low, split_lo), t1_low).store(lanes.t1_low);
 }
 
 // Leaf data (triangles and references) from which lanes wait for their leaves' memory: worth it
@@ -421,15 +532,15 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
   auto owned = std::make_unique<L[]>(kGroups);  // value-initialised: see Lanes
   size_t next_ray = 0;
   RayFeed<Isa> feed;
-  const Hit miss = Q(0.0f, 0.0f).result(tree);  // a query that found nothing
+  const Hit miss{kInfinity, kNoHit, 0.0f, 0.0f};
   auto refill = [&](L& lanes, int k) {  // lane K takes the next ray that enters the box
     while (feed.next == feed.size && next_ray < count) {
       const int n = int(std::min<size_t>(W, count - next_ray));
-      feed_rays(tree, rays, hits, next_ray, n, miss, feed);
+      feed_rays<L::kRobust>(tree, rays, hits, next_ray, n, miss, feed);
       next_ray += size_t(n);
     }
     if (feed.next < feed.size) {
-      take_fed_ray(lanes, k, feed);
+      take_fed_ray(tree, rays, lanes, k, feed);
       lanes.live |= 1u << k;
     } else {
       lanes.live &= ~(1u << k);
@@ -510,19 +621,22 @@ void trace_lanes(const TreeRef& tree, const LeafBlocks* blocks, const Ray* rays,
 // The kernel's entry (trace_range_avx2, trace_range_avx512): the instantiation for QUERY, the
 // tree's stack size and the leaf wait.
 template <class Isa>
-void trace_range_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query, LeafWait leaf_wait,
-                       const LeafBlocks* blocks) {
+void trace_range_lanes(const TreeRef& tree, const Ray* rays, Hit* hits, size_t count, Query query, bool robust,
+                       LeafWait leaf_wait, const LeafBlocks* blocks) {
   const size_t leaf_bytes =
       size_t(tree.triangle_count) * sizeof(format::TriangleRecord) + size_t(tree.ref_count) * sizeof(uint32_t);
   const bool wait = leaf_wait == LeafWait::kOn || (leaf_wait == LeafWait::kBySize && leaf_bytes >= kWaitForLeavesBytes);
   with_stack_size(tree.max_depth, [&](auto stack_size) {
     constexpr int kStack = decltype(stack_size)::value;
-    if (query == Query::kAny) {
-      wait ? trace_lanes<Isa, AnyHitQuery, kStack, true>(tree, blocks, rays, hits, count)
-           : trace_lanes<Isa, AnyHitQuery, kStack, false>(tree, blocks, rays, hits, count);
+    auto run = [&](auto q) {
+      using Q = typename decltype(q)::type;
+      wait ? trace_lanes<Isa, Q, kStack, true>(tree, blocks, rays, hits, count)
+           : trace_lanes<Isa, Q, kStack, false>(tree, blocks, rays, hits, count);
+    };
+    if (robust) {
+      query == Query::kAny ? run(RobustQueryFor<Query::kAny>{}) : run(RobustQueryFor<Query::kClosest>{});
     } else {
-      wait ? trace_lanes<Isa, ClosestHitQuery, kStack, true>(tree, blocks, rays, hits, count)
-           : trace_lanes<Isa, ClosestHitQuery, kStack, false>(tree, blocks, rays, hits, count);
+      query == Query::kAny ? run(QueryFor<Query::kAny>{}) : run(QueryFor<Query::kClosest>{});
     }
   });
 }

@@ -33,6 +33,10 @@ LeafBlocks make_leaf_blocks(const TreeRef& tree) {
   out.floats = size_t(tree.ref_count) * kRecordFloats;
   out.fields.reset(static_cast<float*>(allocate_huge_pages((out.floats + 8) * sizeof(float))));
   std::fill_n(out.fields.get() + out.floats, 8, 0.0f);  // the slack: read, then masked out
+  if (tree.robust) {
+    out.bounds.reset(static_cast<float*>(allocate_huge_pages((size_t(tree.ref_count) * 2 + 8) * sizeof(float))));
+    std::fill_n(out.bounds.get() + size_t(tree.ref_count) * 2, 8, 0.0f);
+  }
   // Leaves write disjoint ranges, so threads can take node ranges of their own: the copy waits
   // on the records' cache misses (0.7 s for the dragon on one thread).
   auto fill = [&](uint32_t begin, uint32_t end) {
@@ -45,6 +49,14 @@ LeafBlocks make_leaf_blocks(const TreeRef& tree) {
         float record[kRecordFloats];
         std::memcpy(record, &tree.triangles[tree.leaf_refs[node.first_ref + r]], sizeof(record));
         for (uint32_t j = 0; j < kRecordFloats; ++j) block[size_t(j) * n + r] = record[j];
+      }
+      if (tree.robust) {
+        float* bounds = out.bounds.get() + size_t(node.first_ref) * 2;
+        for (uint32_t r = 0; r < n; ++r) {
+          const format::RobustRecord& rr = tree.robust[tree.leaf_refs[node.first_ref + r]];
+          bounds[r] = rr.moment_bound;
+          bounds[n + r] = rr.edge_bound;
+        }
       }
     }
   };

@@ -25,6 +25,9 @@ inline constexpr int kRecordFloats = 24;  // format::TriangleRecord: three edge 
 struct LeafBlocks {
   std::unique_ptr<float[], FreeHugePages> fields;  // FLOATS entries, plus 8 of slack for the last 8-wide loads
   size_t floats = 0;
+  // Robust trees: the robust filter's two bounds per reference (format::RobustRecord), laid out
+  // the same way (bound j of the leaf's i-th record at bounds[2 * first + j * n + i]); else empty.
+  std::unique_ptr<float[], FreeHugePages> bounds;
 };
 
 // Bytes the blocks of TREE take.
