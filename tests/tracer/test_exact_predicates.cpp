@@ -123,3 +123,44 @@ TEST_CASE("distance comparisons equal the rational reference", "[tracer][exact]"
     if (lattice) CHECK(ties > 50);
   }
 }
+
+TEST_CASE("the double stage gives no sign the rationals contradict, near zero included", "[tracer][exact]") {
+  // Origins on the edge's line, on a lattice point of it, or a few ulps off it: sides within
+  // rounding of zero, where a loose bound would decide wrongly and a tight one must give up.
+  std::mt19937 rng(7);
+  Floats f{std::mt19937(8), false};
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  int decided = 0, undecided = 0, checked = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const float scale = std::ldexp(1.0f, int(rng() % 61) - 30), shift = std::ldexp(1.0f, int(rng() % 41) - 10);
+    const P3 a{shift + scale * unit(rng), scale * unit(rng), scale * unit(rng)};
+    const P3 b{shift + scale * unit(rng), scale * unit(rng), scale * unit(rng)};
+    const float w = std::uniform_real_distribution<float>(0.0f, 1.0f)(rng);
+    P3 o{a.x + w * (b.x - a.x), a.y + w * (b.y - a.y), a.z + w * (b.z - a.z)};
+    for (int k = int(rng() % 4); k > 0; --k) o.y = std::nextafter(o.y, rng() % 2 ? 1e30f : -1e30f);
+    const P3 d = trial % 2 ? f.point() : P3{unit(rng), unit(rng), unit(rng)};
+    const int expected = reference_side(a, b, o, d);
+    DoubleFilter filter;
+    add_side(filter, a, b, o, d);
+    const int fast = filter.sign();
+    INFO("trial " << trial);
+    if (fast != 0) REQUIRE(fast == expected);
+    (fast != 0 ? decided : undecided) += 1;
+    REQUIRE(side_sign(a, b, o, d) == expected);
+    REQUIRE(side_sign_exact(a, b, o, d) == expected);
+    // A crossing distance against an interval end at or a few ulps from it.
+    const Triangle t{a, b, P3{a.x, a.y + scale, a.z - scale}};
+    const QP D = qp(d);
+    if (sgn(dot(D, cross(sub(qp(t.v1), qp(t.v0)), sub(qp(t.v2), qp(t.v0))))) == 0) continue;
+    const mpq_class ref_t = reference_t(t, o, d);
+    float bound = float(ref_t.get_d());
+    for (int k = int(rng() % 3); k > 0; --k) bound = std::nextafter(bound, rng() % 2 ? 1e30f : -1e30f);
+    if (!std::isfinite(bound)) continue;
+    REQUIRE(compare_distance(t, o, d, bound) == sgn(ref_t - q(bound)));
+    ++checked;
+  }
+  INFO(decided << " decided in double, " << undecided << " left to the expansions");
+  CHECK(decided > 1000);    // the stage does its job
+  CHECK(undecided > 100);   // and these cases reach its bound
+  CHECK(checked > 10000);
+}

@@ -90,7 +90,20 @@ class RobustIntersector {
     if ((pos0 | pos1 | pos2) & (neg0 | neg1 | neg2)) return false;  // the usual case: certainly outside
     const bool certain = (pos0 & pos1 & pos2) | (neg0 & neg1 & neg2);
     if (!certain && !exactly_inside(record)) return false;
-    if (!distance(tri, rr, record, hit)) return false;
+    float t, err;
+    float_distance(tri, rr.edge_bound, t, err);
+    return crossing(record, t, err, s, qmax, hit);
+  }
+
+  // The rest of intersect() for a triangle that the line crosses, given the float distance T and
+  // its bound ERR of float_distance() (ERR infinite: grazing) and the side products S: the
+  // distance against the ray's interval, then against QMAX, and the hit's barycentrics. The lane
+  // kernels call it with the values they computed in vectors by the same operations.
+  KDT_HD bool crossing(uint32_t record, float t, float err, const float* s, float qmax, Candidate& hit) const {
+    if (!within_ray(record, t, err)) return false;
+    hit.record = record;
+    hit.t = t;
+    hit.t_error = err;
     if (hit.t - hit.t_error > qmax) return false;  // certainly beyond the best so far
     const float sum = s[0] + s[1] + s[2];
     const float inv_sum = sum != 0.0f ? 1.0f / sum : 0.0f;
@@ -112,7 +125,7 @@ class RobustIntersector {
   }
 
   // The sign of t_a - t_b, exactly, for two crossed triangles.
-  KDT_HD_RARE int compare(uint32_t record_a, uint32_t record_b) const {
+  KDT_HD int compare(uint32_t record_a, uint32_t record_b) const {
     return exact::compare_distances(triangle(record_a), triangle(record_b), o_, d_);
   }
 
@@ -126,53 +139,41 @@ class RobustIntersector {
  private:
   KDT_HD static float clamp01(float x) { return x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x); }
 
-  KDT_HD_RARE bool exactly_inside(uint32_t record) const {
-    const exact::Triangle t = triangle(record);
-    const int a = exact::side_sign(t.v0, t.v1, o_, d_);
-    if (a == 0) return false;
-    const int b = exact::side_sign(t.v1, t.v2, o_, d_);
-    if (b != a) return false;
-    return exact::side_sign(t.v2, t.v0, o_, d_) == a;
-  }
+  KDT_HD bool exactly_inside(uint32_t record) const { return exact::line_crosses(triangle(record), o_, d_); }
 
-  // HIT.t and its error for a crossed triangle; false when its exact distance is outside the
-  // ray's interval.
-  KDT_HD bool distance(const format::TriangleRecord& tri, const format::RobustRecord& rr, uint32_t record,
-                       Candidate& hit) const {
+  // The distance T of the line to TRI's plane (moved frame) in float and a bound ERR on its error;
+  // ERR infinite where the line grazes the plane (the float distance says nothing there).
+  KDT_HD void float_distance(const format::TriangleRecord& tri, float edge_bound, float& t, float& err) const {
     const Vec3 n = make_vec3(tri.normal), o = fast_.origin(), d = fast_.direction();
-    const float thin = kThinNormal * rr.edge_bound * rr.edge_bound;
+    const float thin = kThinNormal * edge_bound * edge_bound;
     const float na[3] = {abs_f(n.x) + thin, abs_f(n.y) + thin, abs_f(n.z) + thin};
     const float num = dot(n, make_vec3(tri.v0) - o), den = dot(n, d);
     const float num_err = kDistanceError * (na[0] * (abs_f(tri.v0[0]) + o_err_[0]) + na[1] * (abs_f(tri.v0[1]) + o_err_[1]) +
                                             na[2] * (abs_f(tri.v0[2]) + o_err_[2]));
     const float den_err = kDistanceError * (na[0] * abs_f(d.x) + na[1] * abs_f(d.y) + na[2] * abs_f(d.z));
-    float t, err;
     if (abs_f(den) > 2.0f * den_err) {
       t = num / den;
       err = (num_err + abs_f(t) * den_err) / (abs_f(den) - den_err) * (1.0f + 8.0f * kUnitRoundoff) +
             kUnitRoundoff * abs_f(t);
-    } else {  // grazing: the float distance says nothing; decide the interval exactly
+    } else {
       t = 0.0f;
       err = kInfinity;
     }
-    // Against the ray's own interval, in its own frame (the float interval first).
+  }
+
+  // Whether the exact distance of the line's crossing of RECORD lies in the ray's own [tmin, tmax],
+  // from the float interval T +- ERR where it decides, else exactly. A grazing crossing (ERR
+  // infinite) then gets its distance estimated in double.
+  KDT_HD bool within_ray(uint32_t record, float& t, float& err) const {
     const double lo = double(t) - double(err) + moved_, hi = double(t) + double(err) + moved_;
     const bool above_min = lo >= double(tmin_) || (!(hi < double(tmin_)) && exact::compare_distance(triangle(record), o_, d_, tmin_) >= 0);
     if (!above_min) return false;
     const bool below_max = hi <= double(tmax_) || (!(lo > double(tmax_)) && exact::compare_distance(triangle(record), o_, d_, tmax_) <= 0);
     if (!below_max) return false;
     if (!(err < kInfinity)) {  // grazing: the exact distance, estimated in double
-      exact::Sum nn, dd;
-      const exact::Triangle tr = triangle(record);
-      exact::add_numerator(nn, tr, o_, 1.0);
-      exact::add_denominator(dd, tr, d_, 1.0);
-      const double te = nn.estimate() / dd.estimate();
-      t = float(te - moved_);
+      t = float(exact::estimate_distance(triangle(record), o_, d_) - moved_);
       err = kUnitRoundoff * 4.0f * abs_f(t) + float(1e-30);
     }
-    hit.record = record;
-    hit.t = t;
-    hit.t_error = err;
     return true;
   }
 

@@ -346,10 +346,13 @@ template <class Q>
   return false;
 }
 
-// The robust mode's test_leaf on the leaf's blocks: the first step of RobustIntersector's filter
-// for up to 8 triangles at once (the same float operations in the same order), which rejects
-// nearly all of them; the rest go through the lane's RobustIntersector one by one in reference
-// order, exactly as the scalar test_leaf would pass them. RAY is the lane's Plücker line.
+// The robust mode's test_leaf on the leaf's blocks: RobustIntersector::intersect for up to 8
+// triangles at once, with the same float operations in the same order. The side filter rejects
+// nearly all of them; a triangle that the line certainly crosses goes on with its vector distance
+// to RobustIntersector::crossing, so that neither its record nor its robust record is loaded; the
+// rest (uncertain sides, origins moved far, far_origin.h) go through the lane's intersector one by
+// one. Either way in reference order, as the scalar test_leaf passes them. RAY is the lane's
+// Plücker line.
 template <class Q>
 [[gnu::always_inline]] inline bool test_leaf_blocks_robust(const TreeRef& tree, const LeafBlocks& blocks,
                                                            format::Node leaf, const RobustIntersector& isect,
@@ -372,14 +375,14 @@ template <class Q>
     const vfloat8 edge_bound = vfloat8::loadu(bounds + count + first);
     const vfloat8 bound = error * (d_max * vfloat8::loadu(bounds + first) + m_max * edge_bound);
     const vfloat8 neg_bound = zero - bound;
-    const vbool8 positive = (s0 > bound) | (s1 > bound) | (s2 > bound);
-    const vbool8 negative = (s0 < neg_bound) | (s1 < neg_bound) | (s2 < neg_bound);
-    vbool8 maybe = and_not(valid, positive & negative);
+    const vbool8 pos0 = s0 > bound, pos1 = s1 > bound, pos2 = s2 > bound;
+    const vbool8 neg0 = s0 < neg_bound, neg1 = s1 < neg_bound, neg2 = s2 < neg_bound;
+    const vbool8 maybe = and_not(valid, (pos0 | pos1 | pos2) & (neg0 | neg1 | neg2));
     if (maybe.bits() == 0) continue;  // most blocks: every triangle certainly missed
+    unsigned certain = 0;
+    alignas(32) float t_v[8], err_v[8], s_v[3][8];
     if (!moved) {
-      // Crossings of the line certainly outside [tmin, the best so far] (behind the origin, beyond
-      // the best hit): RobustIntersector::distance's interval in float, doubled, so that it
-      // rejects only what the scalar test rejects.
+      // RobustIntersector::float_distance.
       const vfloat8 nx = b.field(21), ny = b.field(22), nz = b.field(23), v0x = b.field(18), v0y = b.field(19),
                     v0z = b.field(20);
       const vfloat8 thin = vfloat8::broadcast(kThinNormal) * edge_bound * edge_bound;
@@ -390,15 +393,26 @@ template <class Q>
       const vfloat8 t = num / den;
       const vfloat8 err = (num_err + abs(t) * den_err) / (abs(den) - den_err) * vfloat8::broadcast(1.0f + 8.0f * kUnitRoundoff) +
                           vfloat8::broadcast(kUnitRoundoff) * abs(t);
-      const vfloat8 margin = err + err;
       const vbool8 clear = abs(den) > (den_err + den_err);
-      const vbool8 outside = clear & ((t + margin < vfloat8::broadcast(query.tmin)) | (t - margin > vfloat8::broadcast(query.tmax)));
-      maybe = and_not(maybe, outside);
+      select(clear, t, zero).store(t_v);
+      select(clear, err, vfloat8::broadcast(kInfinity)).store(err_v);
+      s0.store(s_v[0]);
+      s1.store(s_v[1]);
+      s2.store(s_v[2]);
+      certain = maybe.bits() & ((pos0 & pos1 & pos2) | (neg0 & neg1 & neg2)).bits();
     }
     for (unsigned m = maybe.bits(); m != 0; m &= m - 1) {
-      const uint32_t record = tree.leaf_refs[leaf.first_ref + first + uint32_t(__builtin_ctz(m))];
+      const int i = __builtin_ctz(m);
+      const uint32_t record = tree.leaf_refs[leaf.first_ref + first + uint32_t(i)];
       Candidate c;
-      if (isect.intersect(tree.triangles[record], record, query.tmin, query.tmax, c) && query.accept(c)) return true;
+      bool crossed;
+      if ((certain >> i) & 1u) {
+        const float s[3] = {s_v[0][i], s_v[1][i], s_v[2][i]};
+        crossed = isect.crossing(record, t_v[i], err_v[i], s, query.tmax, c);
+      } else {
+        crossed = isect.intersect(tree.triangles[record], record, query.tmin, query.tmax, c);
+      }
+      if (crossed && query.accept(c)) return true;
     }
   }
   return false;

@@ -46,11 +46,16 @@ struct CameraRays {
 };
 
 // 128 threads a block, at least 8 blocks an SM: caps registers at 64 so that 1024 threads (half
-// the SM's maximum) stay resident to hide the latency of the dependent node/triangle loads.
+// the SM's maximum) stay resident to hide the latency of the dependent node/triangle loads. The
+// robust mode holds more per ray: KDT_ROBUST_MIN_BLOCKS sets its cap (6: 80 registers), for the
+// A/B of bench/gpu-kernel-ab.
 // Trav, Intersector: the variant (spec/VARIANTS.md; the default's are trace_ray's).
+#ifndef KDT_ROBUST_MIN_BLOCKS
+#define KDT_ROBUST_MIN_BLOCKS 8
+#endif
 template <Query Q, int kStack, bool kMarked, bool kRobust, class Source, class Trav = StackTraversal,
           class Intersector = PluckerIntersector>
-__global__ void __launch_bounds__(kTraceBlock, 8)
+__global__ void __launch_bounds__(kTraceBlock, kRobust ? KDT_ROBUST_MIN_BLOCKS : 8)
     trace_kernel(const TreeRef tree, const Source source, Hit* __restrict__ hits, uint32_t count) {
   const uint32_t i = blockIdx.x * uint32_t(kTraceBlock) + threadIdx.x;
   if (i >= count) return;
