@@ -16,6 +16,7 @@
 
 #include "builder/bfs_layout.h"
 #include "builder/degenerate.h"
+#include "builder/phase_use.h"
 #include "builder/plucker_records.h"
 #include "builder/record_order.h"
 #include "builder/robust_records.h"
@@ -86,6 +87,9 @@ uint32_t count_tiny_features(const std::vector<Triangle>& tris) {
 format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& options,
                             BuildReport* report) {
   const auto start = std::chrono::steady_clock::now();
+  std::vector<PhaseUse> phases;
+  PhaseClock clock(phases);
+  clock.start("prepare");
   check_build_options(options);
   check_soup(soup);
   const std::string& name = soup.source.empty() ? std::string("<in-memory mesh>") : soup.source;
@@ -137,7 +141,9 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   const int depth_limit = options.max_depth >= 0 ? options.max_depth : default_max_depth(tris.size());
   params.max_depth = std::min(depth_limit, int(format::kMaxTreeDepth));
   params.progress = options.progress;
+  clock.start("sweep");
   std::unique_ptr<TmpNode> root = sweep_build(tris, box, params);
+  clock.start("layout");
   LayoutResult layout = bfs_layout(*root);
   root.reset();
 
@@ -177,6 +183,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   data.leaf_refs = std::move(layout.leaf_refs);
   if (!identity) data.face_ids = std::move(record_faces);  // empty = identity
   if (options.ropes) add_ropes(data);
+  clock.start("statistics");
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   format::BuildInfo& info = data.build_info;
@@ -193,7 +200,9 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   info.dropped_degenerate = dropped;
   info.leaf_count = layout.leaf_count;
   info.empty_leaf_count = layout.empty_leaf_count;
+  clock.stop();
   if (report) {
+    report->phases = std::move(phases);
     report->tiny_features = count_tiny_features(tris);
     report->input_triangles = uint32_t(faces);
     report->dropped_degenerate = dropped;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 
+#include "builder/phase_use.h"
 #include "builder/triangle_soup.h"
 #include "format/kdt_file.h"
 #include "format/tree_stats.h"
@@ -43,6 +44,9 @@ struct BuildReport {
   // that float barely resolves where they are (the fast mode may misjudge rays near them).
   uint32_t tiny_features = 0;
   double seconds = 0;
+  // Where the time and memory went: prepare (degenerate triangles, bounds), sweep (the tree),
+  // layout (nodes, records, optional sections), statistics (the SAH cost).
+  std::vector<PhaseUse> phases;
 };
 
 // Throws std::invalid_argument naming the field and the value when OPTIONS' costs cannot give a

@@ -1,30 +1,21 @@
 // kdbuild MESH -o OUT.kdt: builds the SAH kd-tree of a mesh and writes it.
 #include <CLI/CLI.hpp>
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "builder/build.h"
+#include "builder/phase_use.h"
 #include "builder/progress_bar.h"
 #include "format/file_io.h"
 #include "format/kdt_file.h"
 #include "tools/option_checks.h"
 #include "tools/tool_errors.h"
 #include "tools/version.h"
-
-namespace {
-
-double peak_memory_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using kdt::builder::BuildOptions;
@@ -62,7 +53,7 @@ int main(int argc, char** argv) {
   app.add_flag("--ropes", options.ropes,
                "also store ropes with per-leaf boxes for stackless traversal (kdtrace --traversal ropes, "
                "spec/FORMAT.md ROPES): 48 bytes per leaf and 4 per node more");
-  app.add_flag("-q,--quiet", quiet, "no progress bar and no summary");
+  app.add_flag("-q,--quiet", quiet, "no progress bar, no summary and no table of the phases");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,10 +64,14 @@ int main(int argc, char** argv) {
   try {
     kdt::format::refuse_same_file(out_path, mesh_path, "mesh");
     kdt::builder::TriangleSoup soup;
+    std::vector<kdt::builder::PhaseUse> load_phase, write_phase;
+    kdt::builder::PhaseClock load_clock(load_phase), write_clock(write_phase);
+    load_clock.start("load");
     {
       kdt::builder::ProgressBar bar("kdbuild: reading " + mesh_path, !quiet && isatty(STDERR_FILENO));
       soup = kdt::builder::load_mesh(mesh_path, [&bar](double fraction) { bar.update(fraction); });
     }
+    load_clock.stop();
     doing = "building the tree of " + mesh_path;
     kdt::builder::BuildReport report;
     kdt::format::TreeData tree;
@@ -86,7 +81,9 @@ int main(int argc, char** argv) {
       tree = kdt::builder::build_tree(soup, options, &report);
     }
     doing = "writing " + out_path;
+    write_clock.start("write");
     kdt::format::write_tree(out_path, tree);
+    write_clock.stop();
     if (report.tiny_features > 0)
       std::fprintf(stderr,
                    "kdbuild: warning: %s: %u triangles have an edge shorter than %.0f ulps of their coordinates "
@@ -101,7 +98,11 @@ int main(int argc, char** argv) {
                   mesh_path.c_str(), out_path.c_str(), s.triangle_count, report.dropped_degenerate,
                   s.node_count, b.leaf_count, b.empty_leaf_count, s.max_depth,
                   double(s.ref_count) / double(s.triangle_count), b.sah_cost, report.seconds,
-                  peak_memory_mib());
+                  kdt::builder::peak_resident_mib());
+      std::vector<kdt::builder::PhaseUse> phases = load_phase;
+      phases.insert(phases.end(), report.phases.begin(), report.phases.end());
+      phases.insert(phases.end(), write_phase.begin(), write_phase.end());
+      std::fprintf(stderr, "kdbuild: where the time and memory went:\n%s", kdt::builder::phase_table(phases).c_str());
     }
   } catch (...) {
     return kdt::tools::report_failure("kdbuild: error", doing);

@@ -5,11 +5,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "run_tool.h"
 #include "test_meshes.h"
@@ -57,4 +59,58 @@ TEST_CASE("kdbuild: errors exit 1, name the file, and leave no output", "[builde
   CHECK(r.output.find("SAH cost") != std::string::npos);
   fs::remove_all(dir);
 }
+TEST_CASE("kdbuild: the summary says where the time and memory went, phase by phase", "[builder][cli]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("kdt_phases_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "spot.kdt").string();
+  const Run r = run_kdbuild(kdt::test::sample_path("spot.ply") + " -o " + out);
+  REQUIRE(r.exit_code == 0);
+  INFO(r.output);
+  // The phases in order, each "name seconds peak held", then "total seconds (the peak, N MiB, was
+  // reached during NAME)".
+  const std::vector<std::string> expected = {"load", "prepare", "sweep", "layout", "statistics", "write"};
+  std::istringstream lines(r.output.substr(r.output.find("where the time and memory went")));
+  std::string line;
+  std::getline(lines, line);
+  std::getline(lines, line);  // the column heads
+  double sum = 0, last_peak = 0, max_peak = 0;
+  std::string first_at_max;
+  for (const std::string& name : expected) {
+    REQUIRE(std::getline(lines, line));
+    std::istringstream row(line);
+    std::string got;
+    double seconds = -1, peak = -1, held = -1;
+    row >> got >> seconds >> peak >> held;
+    CHECK(got == name);
+    CHECK(seconds >= 0);
+    CHECK(peak >= last_peak);  // a high-water mark never falls
+    CHECK(held > 0);
+    CHECK(held <= peak + 1);   // rounding to whole MiB
+    if (peak > max_peak) {
+      max_peak = peak;
+      first_at_max = name;
+    }
+    last_peak = peak;
+    sum += seconds;
+  }
+  REQUIRE(std::getline(lines, line));
+  std::istringstream total(line);
+  std::string word;
+  double total_seconds = -1;
+  total >> word >> total_seconds;
+  CHECK(word == "total");
+  CHECK(std::abs(total_seconds - sum) < 0.01);
+  CHECK(line.find("was reached during " + first_at_max + ")") != std::string::npos);
+  // The summary line's peak is the same high-water mark.
+  const size_t at = r.output.find("peak memory ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::abs(std::stod(r.output.substr(at + 12)) - max_peak) <= 1.0);
+  // --quiet: none of it.
+  const Run quiet = run_kdbuild(kdt::test::sample_path("spot.ply") + " -o " + out + " -q");
+  CHECK(quiet.exit_code == 0);
+  CHECK(quiet.output.find("where the time") == std::string::npos);
+  fs::remove_all(dir);
+}
+
 #endif
