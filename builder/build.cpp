@@ -6,6 +6,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <cmath>
 #include <cstdio>
 #include <chrono>
@@ -25,7 +28,17 @@
 #include "format/tree_stats.h"
 
 namespace kdt::builder {
+
 namespace {
+
+// The build tree's millions of small blocks, freed, stay in the process's resident memory (the
+// allocator keeps them for reuse, and the large arrays that follow are mapped afresh instead):
+// handing them back lowers the peak of the layout phase that follows.
+void give_back_free_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
 
 // The scales kdt traces exactly enough (spec/BUILD.md, "Scale limits"): coordinates up to 2^120
 // in magnitude, so that sums and differences of two stay finite with room for a ray's terms, and
@@ -146,6 +159,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   clock.start("layout");
   LayoutResult layout = bfs_layout(*root);
   root.reset();
+  give_back_free_memory();
 
   format::TreeData data;
   format::SceneInfo& scene = data.scene;

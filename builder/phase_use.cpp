@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -44,7 +45,7 @@ std::string phase_table(const std::vector<PhaseUse>& phases) {
     std::snprintf(line, sizeof line, "  %-12s %9.3f %17.0f %16.0f\n", p.name.c_str(), p.seconds, p.peak_mib, p.held_mib);
     out += line;
     total += p.seconds;
-    if (!peak || p.peak_mib > peak->peak_mib) peak = &p;
+    if (!peak || std::round(p.peak_mib) > std::round(peak->peak_mib)) peak = &p;  // as printed
   }
   char line[200];
   std::snprintf(line, sizeof line, "  %-12s %9.3f   (the peak, %.0f MiB, was reached during %s)\n", "total", total,
