@@ -1,16 +1,55 @@
 #include "builder/bfs_layout.h"
 
+#include <algorithm>
+#include <deque>
 #include <stdexcept>
 #include <utility>
 
+#include "builder/give_back_memory.h"
+
 namespace kdt::builder {
 
-LayoutResult bfs_layout(const TmpNode& root) {
+namespace {
+
+// Nodes and references of the tree under NODE, for reserving the arrays once (no doubling).
+void count(const TmpNode& node, size_t& nodes, size_t& refs) {
+  const TmpNode* n = &node;
+  std::vector<const TmpNode*> todo;
+  for (;;) {
+    ++nodes;
+    if (n->is_leaf()) {
+      refs += n->refs.size();
+      if (todo.empty()) return;
+      n = todo.back();
+      todo.pop_back();
+    } else {
+      todo.push_back(n->child[1].get());
+      n = n->child[0].get();
+    }
+  }
+}
+
+// Give the freed nodes back to the system every this many nodes, so that the arrays being filled
+// take the place of the tree being freed instead of adding to it.
+constexpr size_t kGiveBackEvery = size_t(1) << 18;
+
+}  // namespace
+
+LayoutResult bfs_layout(std::unique_ptr<TmpNode> root) {
   LayoutResult out;
-  // The queue is the output order: entry i is node i, with its depth.
-  std::vector<std::pair<const TmpNode*, uint32_t>> queue{{&root, 0}};
-  for (size_t i = 0; i < queue.size(); ++i) {
-    const auto [node, depth] = queue[i];
+  size_t node_total = 0, ref_total = 0;
+  count(*root, node_total, ref_total);
+  out.nodes.reserve(node_total);
+  out.leaf_refs.reserve(ref_total);
+  // The queue is the output order: the front is node out.nodes.size(), with its depth. Each node
+  // is freed once laid out, so the queue holds the tree's frontier and not the tree.
+  std::deque<std::pair<std::unique_ptr<TmpNode>, uint32_t>> queue;
+  queue.emplace_back(std::move(root), 0);
+  size_t next_index = 1;  // the index the next queued node gets
+  while (!queue.empty()) {
+    std::unique_ptr<TmpNode> node = std::move(queue.front().first);
+    const uint32_t depth = queue.front().second;
+    queue.pop_front();
     if (node->is_leaf()) {
       const size_t count = node->refs.size();
       if (count > format::kMaxNodePayload || out.leaf_refs.size() > UINT32_MAX - count)
@@ -21,14 +60,18 @@ LayoutResult bfs_layout(const TmpNode& root) {
       ++out.leaf_count;
       if (count == 0) ++out.empty_leaf_count;
     } else {
-      const size_t first = queue.size();
+      const size_t first = next_index;
       if (first + 1 > format::kMaxNodePayload)
         throw std::length_error("kdbuild: too many nodes for the format");
       out.nodes.push_back(format::Node::make_inner(uint32_t(node->axis), node->split, uint32_t(first)));
-      queue.emplace_back(node->child[0].get(), depth + 1);
-      queue.emplace_back(node->child[1].get(), depth + 1);
+      queue.emplace_back(std::move(node->child[0]), depth + 1);
+      queue.emplace_back(std::move(node->child[1]), depth + 1);
+      next_index += 2;
     }
+    node.reset();
+    if (out.nodes.size() % kGiveBackEvery == 0) give_back_free_memory();
   }
+  give_back_free_memory();
   return out;
 }
 

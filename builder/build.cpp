@@ -6,9 +6,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 #include <cmath>
 #include <cstdio>
 #include <chrono>
@@ -19,6 +16,7 @@
 
 #include "builder/bfs_layout.h"
 #include "builder/degenerate.h"
+#include "builder/give_back_memory.h"
 #include "builder/phase_use.h"
 #include "builder/plucker_records.h"
 #include "builder/record_order.h"
@@ -30,15 +28,6 @@
 namespace kdt::builder {
 
 namespace {
-
-// The build tree's millions of small blocks, freed, stay in the process's resident memory (the
-// allocator keeps them for reuse, and the large arrays that follow are mapped afresh instead):
-// handing them back lowers the peak of the layout phase that follows.
-void give_back_free_memory() {
-#if defined(__GLIBC__)
-  malloc_trim(0);
-#endif
-}
 
 // The scales kdt traces exactly enough (spec/BUILD.md, "Scale limits"): coordinates up to 2^120
 // in magnitude, so that sums and differences of two stay finite with room for a ray's terms, and
@@ -157,9 +146,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   clock.start("sweep");
   std::unique_ptr<TmpNode> root = sweep_build(tris, box, params);
   clock.start("layout");
-  LayoutResult layout = bfs_layout(*root);
-  root.reset();
-  give_back_free_memory();
+  LayoutResult layout = bfs_layout(std::move(root));
 
   format::TreeData data;
   format::SceneInfo& scene = data.scene;
@@ -171,14 +158,20 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   const std::array<float, 3> origin = {scene.frame_origin[0], scene.frame_origin[1], scene.frame_origin[2]};
   const int scale_log2 = record_scale_log2(box, origin);
   data.record_scale.scale_log2 = scale_log2;
-  const std::vector<uint32_t> old_of_new = depth_first_record_order(layout.nodes, layout.leaf_refs, tris.size());
-  data.triangles.resize(tris.size());
-  std::vector<uint32_t> record_faces(tris.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
+  const size_t triangle_count = tris.size();
+  const std::vector<uint32_t> old_of_new = depth_first_record_order(layout.nodes, layout.leaf_refs, triangle_count);
+  // The records come from the mesh's own vertices (the same floats as TRIS), so that TRIS, a
+  // third of the records' size, is gone before they are made.
+  const uint32_t tiny_features = report ? count_tiny_features(tris) : 0;
+  std::vector<Triangle>().swap(tris);
+  data.triangles.resize(triangle_count);
+  std::vector<uint32_t> record_faces(triangle_count);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, triangle_count, 8192), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k < r.end(); ++k) {
-      const Triangle& t = tris[old_of_new[k]];
-      data.triangles[k] = make_record(t[0], t[1], t[2], origin, scale_log2);
-      record_faces[k] = face_ids[old_of_new[k]];
+      const uint32_t face = face_ids[old_of_new[k]];
+      const auto& f = soup.triangles[face];
+      data.triangles[k] = make_record(soup.vertices[f[0]], soup.vertices[f[1]], soup.vertices[f[2]], origin, scale_log2);
+      record_faces[k] = face;
     }
   });
   if (options.robust) {
@@ -190,7 +183,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   for (size_t k = 0; k < record_faces.size() && identity; ++k) identity = record_faces[k] == k;
   scene.node_count = uint32_t(layout.nodes.size());
   scene.ref_count = uint32_t(layout.leaf_refs.size());
-  scene.triangle_count = uint32_t(tris.size());
+  scene.triangle_count = uint32_t(triangle_count);
   scene.max_depth = layout.max_depth;
   scene.mesh_face_count = uint32_t(faces);
   data.nodes = std::move(layout.nodes);
@@ -217,7 +210,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   clock.stop();
   if (report) {
     report->phases = std::move(phases);
-    report->tiny_features = count_tiny_features(tris);
+    report->tiny_features = tiny_features;
     report->input_triangles = uint32_t(faces);
     report->dropped_degenerate = dropped;
     report->seconds = seconds;
