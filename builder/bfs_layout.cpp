@@ -18,13 +18,13 @@ void count(const TmpNode& node, size_t& nodes, size_t& refs) {
   for (;;) {
     ++nodes;
     if (n->is_leaf()) {
-      refs += n->refs.size();
+      refs += n->ref_count;
       if (todo.empty()) return;
       n = todo.back();
       todo.pop_back();
     } else {
-      todo.push_back(n->child[1].get());
-      n = n->child[0].get();
+      todo.push_back(&n->children[1]);
+      n = &n->children[0];
     }
   }
 }
@@ -42,20 +42,22 @@ LayoutResult bfs_layout(std::unique_ptr<TmpNode> root) {
   out.nodes.reserve(node_total);
   out.leaf_refs.reserve(ref_total);
   // The queue is the output order: the front is node out.nodes.size(), with its depth. Each node
-  // is freed once laid out, so the queue holds the tree's frontier and not the tree.
-  std::deque<std::pair<std::unique_ptr<TmpNode>, uint32_t>> queue;
-  queue.emplace_back(std::move(root), 0);
+  // is freed once laid out (a pair of children once both are queued), so the queue holds the
+  // tree's frontier and not the tree.
+  std::deque<std::pair<TmpNode, uint32_t>> queue;
+  queue.emplace_back(std::move(*root), 0);
+  root.reset();
   size_t next_index = 1;  // the index the next queued node gets
   while (!queue.empty()) {
-    std::unique_ptr<TmpNode> node = std::move(queue.front().first);
+    TmpNode node = std::move(queue.front().first);
     const uint32_t depth = queue.front().second;
     queue.pop_front();
-    if (node->is_leaf()) {
-      const size_t count = node->refs.size();
+    if (node.is_leaf()) {
+      const size_t count = node.ref_count;
       if (count > format::kMaxNodePayload || out.leaf_refs.size() > UINT32_MAX - count)
         throw std::length_error("kdbuild: a leaf or the reference list is too large for the format");
       out.nodes.push_back(format::Node::make_leaf(uint32_t(out.leaf_refs.size()), uint32_t(count)));
-      out.leaf_refs.insert(out.leaf_refs.end(), node->refs.begin(), node->refs.end());
+      out.leaf_refs.insert(out.leaf_refs.end(), node.refs.get(), node.refs.get() + count);
       out.max_depth = std::max(out.max_depth, depth);
       ++out.leaf_count;
       if (count == 0) ++out.empty_leaf_count;
@@ -63,12 +65,11 @@ LayoutResult bfs_layout(std::unique_ptr<TmpNode> root) {
       const size_t first = next_index;
       if (first + 1 > format::kMaxNodePayload)
         throw std::length_error("kdbuild: too many nodes for the format");
-      out.nodes.push_back(format::Node::make_inner(uint32_t(node->axis), node->split, uint32_t(first)));
-      queue.emplace_back(std::move(node->child[0]), depth + 1);
-      queue.emplace_back(std::move(node->child[1]), depth + 1);
+      out.nodes.push_back(format::Node::make_inner(uint32_t(node.axis), node.split, uint32_t(first)));
+      queue.emplace_back(std::move(node.children[0]), depth + 1);
+      queue.emplace_back(std::move(node.children[1]), depth + 1);
       next_index += 2;
     }
-    node.reset();
     if (out.nodes.size() % kGiveBackEvery == 0) give_back_free_memory();
   }
   give_back_free_memory();

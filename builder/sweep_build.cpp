@@ -44,37 +44,41 @@ class Builder {
   Builder(const std::vector<Triangle>& tris, const SweepParams& params)
       : tris_(tris), params_(params) {}
 
-  std::unique_ptr<TmpNode> build(NodeWork& w, int depth, double weight) {
+  // Builds the subtree of W into OUT.
+  void build(NodeWork& w, int depth, double weight, TmpNode& out) {
     const uint32_t n = uint32_t(w.ids.size());
     Split best;
     if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) return make_leaf(w, weight);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) return make_leaf(w, weight, out);
 
     NodeWork left, right;
     split_node(w, best, left, right);
-    auto node = std::make_unique<TmpNode>();
-    node->axis = best.axis;
-    node->split = best.pos;
+    out.axis = best.axis;
+    out.split = best.pos;
+    out.children = std::make_unique<TmpNode[]>(2);
+    TmpNode* kids = out.children.get();
     const double total = double(left.ids.size() + right.ids.size());
     const double wl = total > 0 ? weight * double(left.ids.size()) / total : weight / 2;
     const double wr = weight - wl;
     if (n >= kParallelSubtree) {
-      tbb::parallel_invoke([&] { node->child[0] = build(left, depth + 1, wl); },
-                           [&] { node->child[1] = build(right, depth + 1, wr); });
+      tbb::parallel_invoke([&] { build(left, depth + 1, wl, kids[0]); },
+                           [&] { build(right, depth + 1, wr, kids[1]); });
     } else {
-      node->child[0] = build(left, depth + 1, wl);
-      node->child[1] = build(right, depth + 1, wr);
+      build(left, depth + 1, wl, kids[0]);
+      build(right, depth + 1, wr, kids[1]);
     }
-    return node;
   }
 
  private:
-  std::unique_ptr<TmpNode> make_leaf(NodeWork& w, double weight) {
-    auto leaf = std::make_unique<TmpNode>();
-    leaf->refs = std::move(w.ids);
+  void make_leaf(NodeWork& w, double weight, TmpNode& leaf) {
+    leaf.ref_count = uint32_t(w.ids.size());
+    if (leaf.ref_count > 0) {
+      leaf.refs = std::make_unique_for_overwrite<uint32_t[]>(leaf.ref_count);
+      std::copy(w.ids.begin(), w.ids.end(), leaf.refs.get());
+    }
+    std::vector<uint32_t>().swap(w.ids);
     for (auto& e : w.ev) std::vector<uint64_t>().swap(e);
     report(weight);
-    return leaf;
   }
 
   void report(double weight) {
@@ -309,7 +313,9 @@ std::unique_ptr<TmpNode> sweep_build(const std::vector<Triangle>& tris, const Bo
   };
   tbb::parallel_invoke([&] { root_events(0); }, [&] { root_events(1); }, [&] { root_events(2); });
   std::vector<Box3f>().swap(bounds);
-  return builder.build(root, 0, 1.0);
+  auto tree = std::make_unique<TmpNode>();
+  builder.build(root, 0, 1.0, *tree);
+  return tree;
 }
 
 }  // namespace kdt::builder

@@ -1,17 +1,19 @@
-// The tree as the recursion builds it, before it is laid out breadth-first for the file.
+// The tree as the recursion builds it, before it is laid out breadth-first for the file. Compact
+// (32 bytes a node, one allocation per pair of children, none for an empty leaf): on large meshes
+// this tree is the largest thing the build holds besides the mesh.
 #pragma once
 
 #include <cstdint>
 #include <memory>
-#include <vector>
 
 namespace kdt::builder {
 
 struct TmpNode {
   int axis = 3;  // 0, 1, 2: inner node split on that axis; 3: leaf
   float split = 0;
-  std::unique_ptr<TmpNode> child[2];  // below / above the plane
-  std::vector<uint32_t> refs;         // leaf: record indices, ascending
+  uint32_t ref_count = 0;                // leaf: its references
+  std::unique_ptr<TmpNode[]> children;   // inner: below and above the plane
+  std::unique_ptr<uint32_t[]> refs;      // leaf: ref_count record indices, ascending
 
   bool is_leaf() const { return axis == 3; }
 };
