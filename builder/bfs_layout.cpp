@@ -31,7 +31,7 @@ void count(const TmpNode& node, size_t& nodes, size_t& refs) {
 
 // Give the freed nodes back to the system every this many nodes, so that the arrays being filled
 // take the place of the tree being freed instead of adding to it.
-constexpr size_t kGiveBackEvery = size_t(1) << 18;
+constexpr size_t kGiveBackEvery = size_t(1) << 20;
 
 }  // namespace
 
