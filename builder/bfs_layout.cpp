@@ -1,9 +1,15 @@
+// The breadth-first layout from two depth-first walks: the first counts the nodes and references
+// of each depth, which gives every level its offset; the second, in preorder (so each level's
+// nodes come left to right, as breadth-first order has them), writes every node and leaf straight
+// to its place and frees each subtree once written. Freeing depth-first frees whole runs of
+// memory (a subtree's nodes were allocated together), so handing them back to the system as the
+// walk goes keeps the tree from adding to the arrays that replace it.
 #include "builder/bfs_layout.h"
 
 #include <algorithm>
-#include <deque>
+#include <array>
+#include <memory>
 #include <stdexcept>
-#include <utility>
 
 #include "builder/give_back_memory.h"
 
@@ -11,68 +17,97 @@ namespace kdt::builder {
 
 namespace {
 
-// Nodes and references of the tree under NODE, for reserving the arrays once (no doubling).
-void count(const TmpNode& node, size_t& nodes, size_t& refs) {
-  const TmpNode* n = &node;
-  std::vector<const TmpNode*> todo;
-  for (;;) {
-    ++nodes;
-    if (n->is_leaf()) {
-      refs += n->ref_count;
-      if (todo.empty()) return;
-      n = todo.back();
-      todo.pop_back();
-    } else {
-      todo.push_back(&n->children[1]);
-      n = &n->children[0];
-    }
+constexpr size_t kLevels = size_t(format::kMaxTreeDepth) + 2;
+
+// Give the freed nodes back every this many nodes (each give-back walks the allocator's lists).
+constexpr size_t kGiveBackEvery = size_t(1) << 20;
+
+struct LevelCounts {
+  std::array<size_t, kLevels> nodes{}, refs{};
+};
+
+void count(const TmpNode& n, uint32_t depth, LevelCounts& c, LayoutResult& out) {
+  if (depth + 1 >= kLevels) throw std::length_error("kdbuild: the tree is deeper than the format allows");
+  ++c.nodes[depth];
+  if (n.is_leaf()) {
+    if (n.ref_count > format::kMaxNodePayload)
+      throw std::length_error("kdbuild: a leaf or the reference list is too large for the format");
+    c.refs[depth] += n.ref_count;
+    out.max_depth = std::max(out.max_depth, depth);
+    ++out.leaf_count;
+    if (n.ref_count == 0) ++out.empty_leaf_count;
+    return;
   }
+  count(n.children[0], depth + 1, c, out);
+  count(n.children[1], depth + 1, c, out);
 }
 
-// Give the freed nodes back to the system every this many nodes, so that the arrays being filled
-// take the place of the tree being freed instead of adding to it.
-constexpr size_t kGiveBackEvery = size_t(1) << 20;
+class Placer {
+ public:
+  Placer(const LevelCounts& c, LayoutResult& out) : out_(out) {
+    size_t nodes = 0, refs = 0;
+    for (size_t d = 0; d < kLevels; ++d) {
+      next_node_[d] = nodes;
+      next_ref_[d] = refs;
+      nodes += c.nodes[d];
+      refs += c.refs[d];
+    }
+    if (nodes - 1 > format::kMaxNodePayload) throw std::length_error("kdbuild: too many nodes for the format");
+    if (refs > UINT32_MAX) throw std::length_error("kdbuild: a leaf or the reference list is too large for the format");
+    // Uninitialised, so that a page counts only once the walk writes it (the walk writes every
+    // level as it goes, while it frees the tree); copied into the result's vectors at the end.
+    node_count_ = nodes;
+    ref_count_ = refs;
+    nodes_ = std::make_unique_for_overwrite<format::Node[]>(nodes);
+    refs_ = std::make_unique_for_overwrite<uint32_t[]>(refs);
+  }
+
+  // The arrays into OUT (after place()): their copies are made once the tree is gone.
+  void finish() {
+    out_.nodes.assign(nodes_.get(), nodes_.get() + node_count_);
+    nodes_.reset();
+    out_.leaf_refs.assign(refs_.get(), refs_.get() + ref_count_);
+    refs_.reset();
+  }
+
+  // Writes N (at DEPTH) and its subtree, freeing the subtree's memory.
+  void place(TmpNode& n, uint32_t depth) {
+    const size_t index = next_node_[depth]++;
+    if (n.is_leaf()) {
+      const size_t first = next_ref_[depth];
+      next_ref_[depth] += n.ref_count;
+      std::copy(n.refs.get(), n.refs.get() + n.ref_count, refs_.get() + first);
+      nodes_[index] = format::Node::make_leaf(uint32_t(first), n.ref_count);
+      n.refs.reset();
+    } else {
+      nodes_[index] = format::Node::make_inner(uint32_t(n.axis), n.split, uint32_t(next_node_[depth + 1]));
+      place(n.children[0], depth + 1);
+      place(n.children[1], depth + 1);
+      n.children.reset();
+    }
+    if (++placed_ % kGiveBackEvery == 0) give_back_free_memory();
+  }
+
+ private:
+  LayoutResult& out_;
+  size_t node_count_ = 0, ref_count_ = 0;
+  std::unique_ptr<format::Node[]> nodes_;
+  std::unique_ptr<uint32_t[]> refs_;
+  std::array<size_t, kLevels> next_node_{}, next_ref_{};
+  size_t placed_ = 0;
+};
 
 }  // namespace
 
 LayoutResult bfs_layout(std::unique_ptr<TmpNode> root) {
   LayoutResult out;
-  size_t node_total = 0, ref_total = 0;
-  count(*root, node_total, ref_total);
-  out.nodes.reserve(node_total);
-  out.leaf_refs.reserve(ref_total);
-  // The queue is the output order: the front is node out.nodes.size(), with its depth. Each node
-  // is freed once laid out (a pair of children once both are queued), so the queue holds the
-  // tree's frontier and not the tree.
-  std::deque<std::pair<TmpNode, uint32_t>> queue;
-  queue.emplace_back(std::move(*root), 0);
+  LevelCounts counts;
+  count(*root, 0, counts, out);
+  Placer placer(counts, out);
+  placer.place(*root, 0);
   root.reset();
-  size_t next_index = 1;  // the index the next queued node gets
-  while (!queue.empty()) {
-    TmpNode node = std::move(queue.front().first);
-    const uint32_t depth = queue.front().second;
-    queue.pop_front();
-    if (node.is_leaf()) {
-      const size_t count = node.ref_count;
-      if (count > format::kMaxNodePayload || out.leaf_refs.size() > UINT32_MAX - count)
-        throw std::length_error("kdbuild: a leaf or the reference list is too large for the format");
-      out.nodes.push_back(format::Node::make_leaf(uint32_t(out.leaf_refs.size()), uint32_t(count)));
-      out.leaf_refs.insert(out.leaf_refs.end(), node.refs.get(), node.refs.get() + count);
-      out.max_depth = std::max(out.max_depth, depth);
-      ++out.leaf_count;
-      if (count == 0) ++out.empty_leaf_count;
-    } else {
-      const size_t first = next_index;
-      if (first + 1 > format::kMaxNodePayload)
-        throw std::length_error("kdbuild: too many nodes for the format");
-      out.nodes.push_back(format::Node::make_inner(uint32_t(node.axis), node.split, uint32_t(first)));
-      queue.emplace_back(std::move(node.children[0]), depth + 1);
-      queue.emplace_back(std::move(node.children[1]), depth + 1);
-      next_index += 2;
-    }
-    if (out.nodes.size() % kGiveBackEvery == 0) give_back_free_memory();
-  }
   give_back_free_memory();
+  placer.finish();
   return out;
 }
 

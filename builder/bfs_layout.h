@@ -20,7 +20,7 @@ struct LayoutResult {
 // Node 0 is the root; the children of inner node i sit at first_child(i) and first_child(i)+1,
 // with first_child(i) > i, the first below the plane. Leaves list their references
 // consecutively, in breadth-first order of the leaves. Throws std::length_error when a count
-// does not fit the node's 30-bit payload. Consumes the tree: each node is freed once laid out.
+// does not fit the node's 30-bit payload. Consumes the tree: each subtree is freed once laid out.
 LayoutResult bfs_layout(std::unique_ptr<TmpNode> root);
 
 }  // namespace kdt::builder

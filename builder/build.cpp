@@ -16,7 +16,7 @@
 
 #include "builder/bfs_layout.h"
 #include "builder/degenerate.h"
-#include "builder/give_back_memory.h"
+#include "builder/mesh_triangles.h"
 #include "builder/phase_use.h"
 #include "builder/plucker_records.h"
 #include "builder/record_order.h"
@@ -64,9 +64,10 @@ int record_scale_log2(const Box3f& box, const std::array<float, 3>& origin) {
 }
 
 // Triangles with an edge shorter than kTinyEdgeUlps ulps of the largest coordinate of its ends.
-uint32_t count_tiny_features(const std::vector<Triangle>& tris) {
+uint32_t count_tiny_features(const MeshTriangles& tris) {
   uint32_t count = 0;
-  for (const Triangle& t : tris) {
+  for (size_t n = 0; n < tris.size(); ++n) {
+    const Triangle t = tris[n];
     bool tiny = false;
     for (int i = 0; i < 3 && !tiny; ++i) {
       const Vec3f& p = t[i];
@@ -110,25 +111,20 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
       degenerate[f] = is_degenerate(soup.vertices[t[0]], soup.vertices[t[1]], soup.vertices[t[2]]);
     }
   });
-  std::vector<Triangle> tris;
-  std::vector<uint32_t> face_ids;
-  tris.reserve(faces);
+  std::vector<uint32_t> face_ids;  // the faces kept, in face order
   face_ids.reserve(faces);
-  for (size_t f = 0; f < faces; ++f) {
-    if (degenerate[f]) continue;
-    const auto& t = soup.triangles[f];
-    tris.push_back({soup.vertices[t[0]], soup.vertices[t[1]], soup.vertices[t[2]]});
-    face_ids.push_back(uint32_t(f));
-  }
+  for (size_t f = 0; f < faces; ++f)
+    if (!degenerate[f]) face_ids.push_back(uint32_t(f));
   std::vector<uint8_t>().swap(degenerate);
+  const MeshTriangles tris(soup, face_ids);
   const uint32_t dropped = uint32_t(faces - tris.size());
   if (tris.empty())
     throw InputError(name + ": all " + std::to_string(faces) + " triangles have zero area");
 
   Box3f box;
   box.lo = box.hi = tris[0][0];
-  for (const Triangle& t : tris)
-    for (const Vec3f& v : t)
+  for (size_t i = 0; i < tris.size(); ++i)
+    for (const Vec3f& v : tris[i])
       for (int k = 0; k < 3; ++k) {
         box.lo[k] = std::min(box.lo[k], v[k]);
         box.hi[k] = std::max(box.hi[k], v[k]);
@@ -160,10 +156,6 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   data.record_scale.scale_log2 = scale_log2;
   const size_t triangle_count = tris.size();
   const std::vector<uint32_t> old_of_new = depth_first_record_order(layout.nodes, layout.leaf_refs, triangle_count);
-  // The records come from the mesh's own vertices (the same floats as TRIS), so that TRIS, a
-  // third of the records' size, is gone before they are made.
-  const uint32_t tiny_features = report ? count_tiny_features(tris) : 0;
-  std::vector<Triangle>().swap(tris);
   data.triangles.resize(triangle_count);
   std::vector<uint32_t> record_faces(triangle_count);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, triangle_count, 8192), [&](const tbb::blocked_range<size_t>& r) {
@@ -210,7 +202,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   clock.stop();
   if (report) {
     report->phases = std::move(phases);
-    report->tiny_features = tiny_features;
+    report->tiny_features = count_tiny_features(tris);
     report->input_triangles = uint32_t(faces);
     report->dropped_degenerate = dropped;
     report->seconds = seconds;

@@ -41,7 +41,7 @@ struct Split {
 
 class Builder {
  public:
-  Builder(const std::vector<Triangle>& tris, const SweepParams& params)
+  Builder(const MeshTriangles& tris, const SweepParams& params)
       : tris_(tris), params_(params) {}
 
   // Builds the subtree of W into OUT.
@@ -191,7 +191,7 @@ class Builder {
     std::vector<uint8_t> in_child(ns);  // bit 0: left, bit 1: right
     const auto clip_range = [&](size_t begin, size_t end) {
       for (size_t j = begin; j < end; ++j) {
-        const Triangle& t = tris_[w.ids[straddlers[j]]];
+        const Triangle t = tris_[w.ids[straddlers[j]]];
         uint8_t bits = 0;
         if (clip_bounds(t[0], t[1], t[2], left.box, left_bounds[j]) && left_bounds[j].lo[k] < s.pos)
           bits |= 1;
@@ -270,7 +270,7 @@ class Builder {
     }
   }
 
-  const std::vector<Triangle>& tris_;
+  const MeshTriangles& tris_;
   const SweepParams& params_;
   std::atomic<uint64_t> done_{0}, next_report_{0};
   std::mutex progress_mutex_;
@@ -278,7 +278,7 @@ class Builder {
 
 }  // namespace
 
-std::unique_ptr<TmpNode> sweep_build(const std::vector<Triangle>& tris, const Box3f& root_box,
+std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& root_box,
                                      const SweepParams& params) {
   if (tris.size() > kMaxLocalIndex) throw std::length_error("kdbuild: too many triangles");
   Builder builder(tris, params);
@@ -292,8 +292,10 @@ std::unique_ptr<TmpNode> sweep_build(const std::vector<Triangle>& tris, const Bo
   std::vector<uint8_t> inside(tris.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 4096),
                     [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t t = r.begin(); t < r.end(); ++t)
-                        inside[t] = clip_bounds(tris[t][0], tris[t][1], tris[t][2], root_box, bounds[t]);
+                      for (size_t t = r.begin(); t < r.end(); ++t) {
+                        const Triangle tri = tris[t];
+                        inside[t] = clip_bounds(tri[0], tri[1], tri[2], root_box, bounds[t]);
+                      }
                     });
   for (size_t t = 0; t < tris.size(); ++t)
     if (!inside[t]) throw std::logic_error("sweep_build: a triangle lies outside the root box");

@@ -7,12 +7,11 @@
 #include <vector>
 
 #include "builder/clip_box.h"
+#include "builder/mesh_triangles.h"
 #include "builder/sah_cost.h"
 #include "builder/tmp_tree.h"
 
 namespace kdt::builder {
-
-using Triangle = std::array<Vec3f, 3>;
 
 struct SweepParams {
   CostModel cost;
@@ -23,7 +22,7 @@ struct SweepParams {
 
 // Builds the tree over TRIS (non-degenerate) inside ROOT_BOX (which must contain them all).
 // Runs on the calling thread's TBB arena; the result does not depend on the number of threads.
-std::unique_ptr<TmpNode> sweep_build(const std::vector<Triangle>& tris, const Box3f& root_box,
+std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& root_box,
                                      const SweepParams& params);
 
 }  // namespace kdt::builder
