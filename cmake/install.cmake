@@ -19,7 +19,7 @@ install(TARGETS ${KDT_EXPORTED} EXPORT kdtTargets
 # Of the builder only its interface: its other headers name CGAL.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/kdt ${PROJECT_SOURCE_DIR}/format ${PROJECT_SOURCE_DIR}/tracer
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
-install(FILES ${PROJECT_SOURCE_DIR}/builder/build.h ${PROJECT_SOURCE_DIR}/builder/triangle_soup.h
+install(FILES ${PROJECT_SOURCE_DIR}/builder/build.h ${PROJECT_SOURCE_DIR}/builder/phase_use.h ${PROJECT_SOURCE_DIR}/builder/triangle_soup.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/builder)
 
 if(KDT_BUILD_TOOLS)
