@@ -1,17 +1,14 @@
-// The core's closest-hit trace with a chosen ray/triangle test (Isect, variants.h): trace_ray's
-// steps (ray set-up, far origins moved, the test's usable rays, the stack traversal) with the
-// intersector as a parameter, for the tests and the bench until the back ends select it.
+// The core's closest-hit trace with a chosen ray/triangle test (Isect, variants.h), one ray at a
+// time on the stack traversal: trace_ray_with (trace.h) with the test chosen at run time, for the
+// tests and bench/isect_variants.
 #pragma once
 
 #include <span>
 #include <vector>
 
-#include "tracer/core/far_origin.h"
 #include "tracer/core/moller_trumbore.h"
 #include "tracer/core/plucker.h"
-#include "tracer/core/queries.h"
 #include "tracer/core/trace.h"
-#include "tracer/core/traverse_stack.h"
 #include "tracer/core/variants.h"
 #include "tracer/core/watertight.h"
 
@@ -19,14 +16,9 @@ namespace kdt::test {
 
 template <class Intersector, int kStack, bool kMarked>
 tracer::Hit trace_closest_with(const tracer::TreeRef& tree, const tracer::Ray& ray) {
-  using namespace tracer;
-  PreparedRay prepared = prepare_ray(ray);
-  const double moved = prepared.valid && FarOriginTest(tree).far(prepared.o) ? move_far_origin(tree, prepared) : 0.0;
-  const Intersector isect(tree, prepared);
-  prepared.valid = prepared.valid && isect.usable();
-  ClosestHitQuery query(moved_distance(ray.tmin, moved), moved_distance(ray.tmax, moved));
-  traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
-  return unmoved_hit(query.result(tree), moved);
+  tracer::NoCounters none;
+  return tracer::trace_ray_with<tracer::Query::kClosest, kStack, kMarked, tracer::StackTraversal, Intersector>(tree, ray,
+                                                                                                             none);
 }
 
 // Closest hits of RAYS in TREE (its own nodes or a marked copy) with the test ISECT.
