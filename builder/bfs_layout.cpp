@@ -76,7 +76,7 @@ class Placer {
     if (n.is_leaf()) {
       const size_t first = next_ref_[depth];
       next_ref_[depth] += n.ref_count;
-      std::copy(n.refs.get(), n.refs.get() + n.ref_count, refs_.get() + first);
+      if (n.ref_count > 0) std::copy(n.refs.get(), n.refs.get() + n.ref_count, refs_.get() + first);
       nodes_[index] = format::Node::make_leaf(uint32_t(first), n.ref_count);
       n.refs.reset();
     } else {
