@@ -26,7 +26,6 @@
 #include "format/tree_stats.h"
 
 namespace kdt::builder {
-
 namespace {
 
 // The scales kdt traces exactly enough (spec/BUILD.md, "Scale limits"): coordinates up to 2^120
@@ -160,10 +159,9 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   std::vector<uint32_t> record_faces(triangle_count);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, triangle_count, 8192), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k < r.end(); ++k) {
-      const uint32_t face = face_ids[old_of_new[k]];
-      const auto& f = soup.triangles[face];
-      data.triangles[k] = make_record(soup.vertices[f[0]], soup.vertices[f[1]], soup.vertices[f[2]], origin, scale_log2);
-      record_faces[k] = face;
+      const Triangle t = tris[old_of_new[k]];
+      data.triangles[k] = make_record(t[0], t[1], t[2], origin, scale_log2);
+      record_faces[k] = tris.face(old_of_new[k]);
     }
   });
   if (options.robust) {

@@ -64,14 +64,14 @@ int main(int argc, char** argv) {
   try {
     kdt::format::refuse_same_file(out_path, mesh_path, "mesh");
     kdt::builder::TriangleSoup soup;
-    std::vector<kdt::builder::PhaseUse> load_phase, write_phase;
-    kdt::builder::PhaseClock load_clock(load_phase), write_clock(write_phase);
-    load_clock.start("load");
+    std::vector<kdt::builder::PhaseUse> phases;  // load, build_tree's own, write
+    kdt::builder::PhaseClock clock(phases);
+    clock.start("load");
     {
       kdt::builder::ProgressBar bar("kdbuild: reading " + mesh_path, !quiet && isatty(STDERR_FILENO));
       soup = kdt::builder::load_mesh(mesh_path, [&bar](double fraction) { bar.update(fraction); });
     }
-    load_clock.stop();
+    clock.stop();
     doing = "building the tree of " + mesh_path;
     kdt::builder::BuildReport report;
     kdt::format::TreeData tree;
@@ -81,9 +81,10 @@ int main(int argc, char** argv) {
       tree = kdt::builder::build_tree(soup, options, &report);
     }
     doing = "writing " + out_path;
-    write_clock.start("write");
+    phases.insert(phases.end(), report.phases.begin(), report.phases.end());
+    clock.start("write");
     kdt::format::write_tree(out_path, tree);
-    write_clock.stop();
+    clock.stop();
     if (report.tiny_features > 0)
       std::fprintf(stderr,
                    "kdbuild: warning: %s: %u triangles have an edge shorter than %.0f ulps of their coordinates "
@@ -99,9 +100,6 @@ int main(int argc, char** argv) {
                   s.node_count, b.leaf_count, b.empty_leaf_count, s.max_depth,
                   double(s.ref_count) / double(s.triangle_count), b.sah_cost, report.seconds,
                   kdt::builder::peak_resident_mib());
-      std::vector<kdt::builder::PhaseUse> phases = load_phase;
-      phases.insert(phases.end(), report.phases.begin(), report.phases.end());
-      phases.insert(phases.end(), write_phase.begin(), write_phase.end());
       std::fprintf(stderr, "kdbuild: where the time and memory went:\n%s", kdt::builder::phase_table(phases).c_str());
     }
   } catch (...) {
