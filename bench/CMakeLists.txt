@@ -44,6 +44,9 @@ add_executable(isect_variants isect_variants.cpp)
 target_link_libraries(isect_variants PRIVATE kdt_warnings kdt_reference kdt_tracer kdt_builder CLI11::CLI11)
 target_compile_definitions(isect_variants PRIVATE KDT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 
+# robust_passes: how the GPU's two robust passes split the work (scalar core, one thread).
+add_executable(robust_passes robust_passes.cpp)
+target_link_libraries(robust_passes PRIVATE kdt_warnings kdt_tracer kdt_builder)
 # rope_walk: the rope traversal against the stack on the benchmark ray sets (one thread).
 add_executable(rope_walk rope_walk.cpp)
 target_link_libraries(rope_walk PRIVATE kdt_warnings kdt_tracer kdt_builder)

@@ -5,16 +5,13 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <exception>
 #include <string>
 #include <vector>
 
-#include "builder/build.h"
+#include "bench/benchmark_sets.h"
 #include "tracer/core/ray_counters.h"
 #include "tracer/core/trace.h"
 #include "tracer/core/trace_ropes.h"
-#include "tracer/host_tree.h"
-#include "tracer/ray_sets.h"
 
 using namespace kdt;
 using namespace kdt::tracer;
@@ -60,30 +57,14 @@ void row(const char* mesh, const char* set, const TreeRef& ref, const std::vecto
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s MESH...\n", argv[0]);
-    return 1;
-  }
-  try {
-    std::printf("| mesh | set | query | rays | stack ms | ropes ms | speed-up | fallbacks | leaves/ray (ropes) | "
-                "descent steps/ray (ropes) | differing |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for (int a = 1; a < argc; ++a) {
-      builder::BuildOptions options;
-      options.ropes = true;
-      const format::TreeData tree = builder::build_tree(builder::load_mesh(argv[a]), options);
-      const format::TreeView view = format::view_of(tree);
-      const TreeRef ref = ref_of(view);
-      const BenchmarkRaySets sets = make_benchmark_rays(view);
-      std::string name = argv[a];
-      name = name.substr(name.find_last_of('/') + 1);
-      for (const auto& [set, rays] : {std::pair{"primary", &sets.primary}, {"diffuse", &sets.diffuse}, {"ao", &sets.ao}}) {
-        row<Query::kClosest>(name.c_str(), set, ref, *rays);
-        row<Query::kAny>(name.c_str(), set, ref, *rays);
-      }
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rope_walk: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  builder::BuildOptions options;
+  options.ropes = true;
+  return bench::for_each_benchmark_set(
+      argc, argv, "rope_walk",
+      "| mesh | set | query | rays | stack ms | ropes ms | speed-up | fallbacks | leaves/ray (ropes) | "
+      "descent steps/ray (ropes) | differing |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+      options, [](const char* mesh, const char* set, const TreeRef& ref, const std::vector<Ray>& rays) {
+        row<Query::kClosest>(mesh, set, ref, rays);
+        row<Query::kAny>(mesh, set, ref, rays);
+      });
 }

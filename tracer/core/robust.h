@@ -39,15 +39,25 @@ inline constexpr float kSideError = 24.0f * kUnitRoundoff;
 inline constexpr float kDistanceError = 24.0f * kUnitRoundoff;
 inline constexpr float kThinNormal = 0x1p-28f;  // the normal's double rounding, relative to edge_bound^2
 
-class RobustIntersector {
+// kDeferExact: wherever the float filter cannot decide, give up on the ray instead of deciding
+// exactly: intersect() then returns a hit whose t_error is a NaN, on which the queries of
+// robust_queries.h stop (and where two hits' intervals overlap, they give up themselves). The
+// GPU's first pass (tracer/cuda/trace_kernel.cu) traces with it, and traces the rays that gave up
+// again with the exact decisions: every decision it does take is the exact mode's own (the same
+// float operations), so the other rays' hits are the exact mode's bit for bit, while the kernel
+// every ray runs holds no exact code.
+template <bool kDeferExact>
+class BasicRobustIntersector {
  public:
+  static constexpr bool kDefersExact = kDeferExact;
+
   // RAY as given; PREPARED its set-up, its origin possibly moved by MOVED (far_origin.h).
-  KDT_HD RobustIntersector(const TreeRef& tree, const PreparedRay& prepared, const Ray& ray, double moved)
-      : RobustIntersector(tree, PluckerIntersector(tree, prepared), prepared.o, ray, moved) {}
+  KDT_HD BasicRobustIntersector(const TreeRef& tree, const PreparedRay& prepared, const Ray& ray, double moved)
+      : BasicRobustIntersector(tree, PluckerIntersector(tree, prepared), prepared.o, ray, moved) {}
 
   // The same from the ray's Plücker line FAST, formed elsewhere from the (moved) origin ORIGIN.
-  KDT_HD RobustIntersector(const TreeRef& tree, const PluckerIntersector& fast, const float* origin, const Ray& ray,
-                           double moved)
+  KDT_HD BasicRobustIntersector(const TreeRef& tree, const PluckerIntersector& fast, const float* origin,
+                                const Ray& ray, double moved)
       : fast_(fast),
         o_{ray.o[0], ray.o[1], ray.o[2]},
         d_{ray.d[0], ray.d[1], ray.d[2]},
@@ -89,7 +99,10 @@ class RobustIntersector {
     const bool neg0 = s[0] < -bound, neg1 = s[1] < -bound, neg2 = s[2] < -bound;
     if ((pos0 | pos1 | pos2) & (neg0 | neg1 | neg2)) return false;  // the usual case: certainly outside
     const bool certain = (pos0 & pos1 & pos2) | (neg0 & neg1 & neg2);
-    if (!certain && !exactly_inside(record)) return false;
+    if (!certain) {
+      if constexpr (kDeferExact) return give_up(hit);
+      if (!exactly_inside(record)) return false;
+    }
     float t, err;
     float_distance(tri, rr.edge_bound, t, err);
     return crossing(record, t, err, s, qmax, hit);
@@ -100,7 +113,8 @@ class RobustIntersector {
   // distance against the ray's interval, then against QMAX, and the hit's barycentrics. The lane
   // kernels call it with the values they computed in vectors by the same operations.
   KDT_HD bool crossing(uint32_t record, float t, float err, const float* s, float qmax, Candidate& hit) const {
-    if (!within_ray(record, t, err)) return false;
+    const Decision within = within_ray(record, t, err);
+    if (within != Decision::kYes) return within == Decision::kUndecided ? give_up(hit) : false;
     hit.record = record;
     hit.t = t;
     hit.t_error = err;
@@ -124,10 +138,14 @@ class RobustIntersector {
     return t;
   }
 
-  // The sign of t_a - t_b, exactly, for two crossed triangles.
+  // The sign of t_a - t_b, exactly, for two crossed triangles (never called when deferring).
   KDT_HD int compare(uint32_t record_a, uint32_t record_b) const {
+    static_assert(!kDeferExact, "a query that defers exact decisions gives up instead of comparing");
     return exact::compare_distances(triangle(record_a), triangle(record_b), o_, d_);
   }
+
+  // Whether HIT is the mark of giving up on the ray (kDeferExact).
+  KDT_HD static bool gave_up(const Candidate& hit) { return kDeferExact && hit.t_error != hit.t_error; }
 
   KDT_HD uint32_t face_id(uint32_t record) const { return face_ids_ ? face_ids_[record] : record; }
   // The filter's ray terms (the lane kernels' 8-wide filter repeats its float steps).
@@ -138,6 +156,16 @@ class RobustIntersector {
 
  private:
   KDT_HD static float clamp01(float x) { return x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x); }
+
+  enum class Decision { kNo, kYes, kUndecided };  // kUndecided: only when deferring
+
+  // The mark of giving up (see above): a hit whose t_error is a NaN.
+  KDT_HD static bool give_up(Candidate& hit) {
+    hit.t = 0.0f;
+    hit.t_error = __builtin_nanf("");
+    hit.u = hit.v = 0.0f;
+    return true;
+  }
 
   KDT_HD bool exactly_inside(uint32_t record) const { return exact::line_crosses(triangle(record), o_, d_); }
 
@@ -162,19 +190,23 @@ class RobustIntersector {
   }
 
   // Whether the exact distance of the line's crossing of RECORD lies in the ray's own [tmin, tmax],
-  // from the float interval T +- ERR where it decides, else exactly. A grazing crossing (ERR
-  // infinite) then gets its distance estimated in double.
-  KDT_HD bool within_ray(uint32_t record, float& t, float& err) const {
+  // from the float interval T +- ERR where it decides, else exactly (or undecided, when
+  // deferring). A grazing crossing (ERR infinite) then gets its distance estimated in double.
+  KDT_HD Decision within_ray(uint32_t record, float& t, float& err) const {
     const double lo = double(t) - double(err) + moved_, hi = double(t) + double(err) + moved_;
-    const bool above_min = lo >= double(tmin_) || (!(hi < double(tmin_)) && exact::compare_distance(triangle(record), o_, d_, tmin_) >= 0);
-    if (!above_min) return false;
-    const bool below_max = hi <= double(tmax_) || (!(lo > double(tmax_)) && exact::compare_distance(triangle(record), o_, d_, tmax_) <= 0);
-    if (!below_max) return false;
-    if (!(err < kInfinity)) {  // grazing: the exact distance, estimated in double
-      t = float(exact::estimate_distance(triangle(record), o_, d_) - moved_);
-      err = kUnitRoundoff * 4.0f * abs_f(t) + float(1e-30);
+    const bool surely_above = lo >= double(tmin_), surely_below = hi <= double(tmax_);
+    if (hi < double(tmin_) || lo > double(tmax_)) return Decision::kNo;
+    if constexpr (kDeferExact) {
+      if (!surely_above || !surely_below || !(err < kInfinity)) return Decision::kUndecided;
+    } else {
+      if (!surely_above && exact::compare_distance(triangle(record), o_, d_, tmin_) < 0) return Decision::kNo;
+      if (!surely_below && exact::compare_distance(triangle(record), o_, d_, tmax_) > 0) return Decision::kNo;
+      if (!(err < kInfinity)) {  // grazing: the exact distance, estimated in double
+        t = float(exact::estimate_distance(triangle(record), o_, d_) - moved_);
+        err = kUnitRoundoff * 4.0f * abs_f(t) + float(1e-30);
+      }
     }
-    return true;
+    return Decision::kYes;
   }
 
   PluckerIntersector fast_;
@@ -187,5 +219,10 @@ class RobustIntersector {
   float d_max_, m_max_;
   float o_err_[3];
 };
+
+// The robust mode's intersector: exact decisions where the filter cannot decide.
+using RobustIntersector = BasicRobustIntersector<false>;
+// The GPU's first pass: the filter's decisions only (see above).
+using FilterOnlyIntersector = BasicRobustIntersector<true>;
 
 }  // namespace kdt::tracer

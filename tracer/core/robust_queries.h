@@ -31,15 +31,26 @@ KDT_HD float moved_up(float t, double moved) {
 }
 
 // What both robust queries share: the intersector (for exact comparisons), the slacks, the result.
+// Isect: RobustIntersector, or FilterOnlyIntersector (robust.h), whose queries give up on the ray
+// (gave_up: its answer is void) where it or they would need an exact decision, and stop there.
+template <class Isect>
 struct RobustQueryBase {
   float tmin, tmax;         // moved frame; tmax shrinks to the best hit's upper bound
   float root_margin;        // traverse_stack widens the root interval by this (the largest slack)
-  const RobustIntersector* isect;
+  const Isect* isect;
   Candidate best;
   bool found;
+  bool gave_up = false;     // FilterOnlyIntersector only
 
-  KDT_HD RobustQueryBase(float t0, float t1, float slack, const RobustIntersector* i)
+  KDT_HD RobustQueryBase(float t0, float t1, float slack, const Isect* i)
       : tmin(t0), tmax(min_f(t1, kFloatMax)), root_margin(slack), isect(i), best{}, found(false) {}
+
+  // Whether the traversal ends on C, a mark of giving up (robust.h); notes it.
+  KDT_HD bool gives_up_on(const Candidate& c) {
+    if (!Isect::gave_up(c)) return false;
+    gave_up = true;
+    return true;
+  }
 
   // In the moved frame, as every query's (far_origin.h's unmoved_hit takes it back).
   KDT_HD Hit result(const TreeRef& tree) const {
@@ -48,55 +59,65 @@ struct RobustQueryBase {
   }
 };
 
-struct RobustClosestQuery : RobustQueryBase {
-  using RobustQueryBase::RobustQueryBase;
+template <class Isect = RobustIntersector>
+struct RobustClosestQuery : RobustQueryBase<Isect> {
+  using RobustQueryBase<Isect>::RobustQueryBase;
 
   KDT_HD bool accept(const Candidate& c) {
-    if (!found || nearer(c)) {
-      best = c;
-      found = true;
-      tmax = min_f(best.t + best.t_error, kFloatMax);
+    if (this->gives_up_on(c)) return true;
+    if (!this->found || nearer(c)) {
+      this->best = c;
+      this->found = true;
+      this->tmax = min_f(c.t + c.t_error, kFloatMax);
     }
-    return false;
+    return this->gave_up;
   }
   // A later cell holds no nearer hit once the best one lies before this cell's exact exit for
   // certain: before EXIT_LOW (traverse_stack's lower bound of it).
   KDT_HD bool done_after_leaf(float /*cell_far*/, float exit_low) const {
-    return found && best.t + best.t_error < exit_low;
+    return (this->found && this->best.t + this->best.t_error < exit_low) || this->gave_up;
   }
 
  private:
-  KDT_HD bool nearer(const Candidate& c) const {
-    if (c.record == best.record) return false;
-    if (c.t + c.t_error < best.t - best.t_error) return true;
-    if (c.t - c.t_error > best.t + best.t_error) return false;
-    const int order = isect->compare(c.record, best.record);
-    return order < 0 || (order == 0 && isect->face_id(c.record) < isect->face_id(best.record));
+  KDT_HD bool nearer(const Candidate& c) {
+    const Candidate& b = this->best;
+    if (c.record == b.record) return false;
+    if (c.t + c.t_error < b.t - b.t_error) return true;
+    if (c.t - c.t_error > b.t + b.t_error) return false;
+    if constexpr (Isect::kDefersExact) {  // overlapping intervals: only the exact order decides
+      this->gave_up = true;
+      return false;
+    } else {
+      const int order = this->isect->compare(c.record, b.record);
+      return order < 0 || (order == 0 && this->isect->face_id(c.record) < this->isect->face_id(b.record));
+    }
   }
 };
 
-struct RobustAnyQuery : RobustQueryBase {
-  using RobustQueryBase::RobustQueryBase;
+template <class Isect = RobustIntersector>
+struct RobustAnyQuery : RobustQueryBase<Isect> {
+  using RobustQueryBase<Isect>::RobustQueryBase;
   KDT_HD bool accept(const Candidate& c) {
-    best = c;
-    found = true;
+    if (this->gives_up_on(c)) return true;
+    this->best = c;
+    this->found = true;
     return true;
   }
-  KDT_HD bool done_after_leaf(float, float) const { return found; }
+  KDT_HD bool done_after_leaf(float, float) const { return this->found || this->gave_up; }
 };
 
 template <class Q>
 inline constexpr bool kIsRobustQuery = requires(Q q) { q.isect; };
 
-template <Query Q>
+template <Query Q, class Isect = RobustIntersector>
 struct RobustQueryFor;
-template <>
-struct RobustQueryFor<Query::kClosest> {
-  using type = RobustClosestQuery;
+template <class Isect>
+struct RobustQueryFor<Query::kClosest, Isect> {
+  using type = RobustClosestQuery<Isect>;
 };
-template <>
-struct RobustQueryFor<Query::kAny> {
-  using type = RobustAnyQuery;
+template <class Isect>
+struct RobustQueryFor<Query::kAny, Isect> {
+  using type = RobustAnyQuery<Isect>;
 };
 
 }  // namespace kdt::tracer

@@ -70,17 +70,19 @@ KDT_HD Hit trace_ray(const TreeRef& tree, const Ray& ray) {
 }
 
 // The same in robust mode (spec/ROBUST.md, tracer/core/robust.h): TREE must have its robust
-// sections (TreeRef::robust); exact answers.
-template <Query Q, int kStack, bool kMarked>
-KDT_HD Hit trace_ray_robust(const TreeRef& tree, const Ray& ray) {
+// sections (TreeRef::robust); exact answers. With FilterOnlyIntersector (the GPU's first pass),
+// *GAVE_UP tells whether the ray needed an exact decision: its hit is then void.
+template <Query Q, int kStack, bool kMarked, class Isect = RobustIntersector>
+KDT_HD Hit trace_ray_robust(const TreeRef& tree, const Ray& ray, bool* gave_up = nullptr) {
   PreparedRay prepared = prepare_ray(ray);
   const double moved = prepared.valid && FarOriginTest(tree).far(prepared.o) ? move_far_origin(tree, prepared) : 0.0;
-  const RobustIntersector isect(tree, prepared, ray, moved);
+  const Isect isect(tree, prepared, ray, moved);
   prepared.valid = prepared.valid && isect.usable();
   float slack = 0.0f;
   for (int a = 0; a < 3; ++a) slack = max_f(slack, split_slack(tree, prepared, a));
-  typename RobustQueryFor<Q>::type query(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack, &isect);
+  typename RobustQueryFor<Q, Isect>::type query(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack, &isect);
   traverse_stack<kStack, kMarked>(tree, prepared, isect, query);
+  if (gave_up) *gave_up = query.gave_up;
   return unmoved_hit(query.result(tree), moved);
 }
 

@@ -46,13 +46,25 @@ struct CameraRays {
 };
 
 // 128 threads a block, at least 8 blocks an SM: caps registers at 64 so that 1024 threads (half
-// the SM's maximum) stay resident to hide the latency of the dependent node/triangle loads. The
-// robust mode holds more per ray: KDT_ROBUST_MIN_BLOCKS sets its cap (6: 80 registers), for the
-// A/B of bench/gpu-kernel-ab.
+// the SM's maximum) stay resident to hide the latency of the dependent node/triangle loads.
+// KDT_ROBUST_MIN_BLOCKS sets the robust first pass's cap (6: 80 registers), for the A/B of
+// bench/gpu-kernel-ab.
 // Trav, Intersector: the variant (spec/VARIANTS.md; the default's are trace_ray's).
 #ifndef KDT_ROBUST_MIN_BLOCKS
 #define KDT_ROBUST_MIN_BLOCKS 8
 #endif
+
+// The robust mode in two passes (robust.h's FilterOnlyIntersector): every ray first with the
+// float filter's decisions alone, its hit stored, or the mark below where the ray needed an exact
+// decision; then the marked rays again, with the exact decisions (retrace_kernel). Few rays need
+// one, so the kernel that every ray runs holds no exact code, and the exact path's long,
+// divergent steps cost only the second pass's few warps.
+constexpr uint32_t kRetraceMark = 0xFFFFFFFEu;  // the prim of a marked hit, whose t is a NaN (no hit's)
+
+__device__ __forceinline__ void store_hit(Hit* hits, uint32_t i, const Hit& h) {
+  reinterpret_cast<float4*>(hits)[i] = make_float4(h.t, __uint_as_float(h.prim), h.u, h.v);
+}
+
 template <Query Q, int kStack, bool kMarked, bool kRobust, class Source, class Trav = StackTraversal,
           class Intersector = PluckerIntersector>
 __global__ void __launch_bounds__(kTraceBlock, kRobust ? KDT_ROBUST_MIN_BLOCKS : 8)
@@ -60,10 +72,25 @@ __global__ void __launch_bounds__(kTraceBlock, kRobust ? KDT_ROBUST_MIN_BLOCKS :
   const uint32_t i = blockIdx.x * uint32_t(kTraceBlock) + threadIdx.x;
   if (i >= count) return;
   const Ray ray = source(i);
-  NoCounters none;
-  const Hit h = kRobust ? trace_ray_robust<Q, kStack, kMarked>(tree, ray)
-                        : trace_ray_with<Q, kStack, kMarked, Trav, Intersector>(tree, ray, none);
-  reinterpret_cast<float4*>(hits)[i] = make_float4(h.t, __uint_as_float(h.prim), h.u, h.v);
+  if constexpr (kRobust) {
+    bool gave_up = false;
+    const Hit h = trace_ray_robust<Q, kStack, kMarked, FilterOnlyIntersector>(tree, ray, &gave_up);
+    store_hit(hits, i, gave_up ? Hit{__uint_as_float(0x7FC00000u), kRetraceMark, 0.0f, 0.0f} : h);
+  } else {
+    NoCounters none;
+    store_hit(hits, i, trace_ray_with<Q, kStack, kMarked, Trav, Intersector>(tree, ray, none));
+  }
+}
+
+// The robust mode's second pass: the rays the first one marked, with the exact decisions.
+template <Query Q, int kStack, bool kMarked, class Source>
+__global__ void __launch_bounds__(kTraceBlock, 4)
+    retrace_kernel(const TreeRef tree, const Source source, Hit* __restrict__ hits, uint32_t count) {
+  const uint32_t i = blockIdx.x * uint32_t(kTraceBlock) + threadIdx.x;
+  if (i >= count) return;
+  const float4 first = reinterpret_cast<const float4*>(hits)[i];
+  if (!(first.x != first.x && __float_as_uint(first.y) == kRetraceMark)) return;
+  store_hit(hits, i, trace_ray_robust<Q, kStack, kMarked>(tree, source(i)));
 }
 
 // All hits (or their count, KEEP = 0): one thread per ray, the kept candidates in local memory.
@@ -108,10 +135,16 @@ void launch(const TreeRef& tree, const Source& source, Hit* hits, uint32_t count
   with_kernel_params<!std::is_same_v<Source, CameraRays>>(tree, robust, [&](auto marked, auto stack, auto exact) {
     constexpr bool kMarked = decltype(marked)::value, kRobust = decltype(exact)::value;
     constexpr int kStack = decltype(stack)::value;
+    auto run = [&](auto q) {
+      constexpr Query kQuery = decltype(q)::value;
+      trace_kernel<kQuery, kStack, kMarked, kRobust, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
+      if constexpr (kRobust)
+        retrace_kernel<kQuery, kStack, kMarked, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
+    };
     if (query == Query::kAny)
-      trace_kernel<Query::kAny, kStack, kMarked, kRobust, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
+      run(std::integral_constant<Query, Query::kAny>{});
     else
-      trace_kernel<Query::kClosest, kStack, kMarked, kRobust, Source><<<blocks, kTraceBlock, 0, stream>>>(tree, source, hits, count);
+      run(std::integral_constant<Query, Query::kClosest>{});
   });
   KDT_CUDA_CHECK(cudaGetLastError());
 }
