@@ -44,6 +44,9 @@ add_executable(isect_variants isect_variants.cpp)
 target_link_libraries(isect_variants PRIVATE kdt_warnings kdt_reference kdt_tracer kdt_builder CLI11::CLI11)
 target_compile_definitions(isect_variants PRIVATE KDT_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 
+# refine_mesh: issue 20's derived large meshes (every triangle cut into N^2), never stored.
+add_executable(refine_mesh refine_mesh.cpp)
+target_link_libraries(refine_mesh PRIVATE kdt_warnings kdt_builder)
 # robust_passes: how the GPU's two robust passes split the work (scalar core, one thread).
 add_executable(robust_passes robust_passes.cpp)
 target_link_libraries(robust_passes PRIVATE kdt_warnings kdt_tracer kdt_builder)

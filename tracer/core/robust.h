@@ -39,6 +39,14 @@ inline constexpr float kSideError = 24.0f * kUnitRoundoff;
 inline constexpr float kDistanceError = 24.0f * kUnitRoundoff;
 inline constexpr float kThinNormal = 0x1p-28f;  // the normal's double rounding, relative to edge_bound^2
 
+// The filter's terms of one ray (see above): the origin's and the direction's bounds in the
+// records' frame and unit.
+struct RobustRayTerms {
+  float o_err[3];  // |o_i| (+ the moved origin's rounding)
+  float d_max;     // |d'|_inf
+  float m_max;     // max_i (o_err_j |d_k| + o_err_k |d_j|)
+};
+
 // kDeferExact: wherever the float filter cannot decide, give up on the ray instead of deciding
 // exactly: intersect() then returns a hit whose t_error is a NaN, on which the queries of
 // robust_queries.h stop (and where two hits' intervals overlap, they give up themselves). The
@@ -58,6 +66,12 @@ class BasicRobustIntersector {
   // The same from the ray's Plücker line FAST, formed elsewhere from the (moved) origin ORIGIN.
   KDT_HD BasicRobustIntersector(const TreeRef& tree, const PluckerIntersector& fast, const float* origin,
                                 const Ray& ray, double moved)
+      : BasicRobustIntersector(tree, fast, ray, moved, ray_terms(tree, fast, origin, moved)) {}
+
+  // The same with the filter's ray terms TERMS made elsewhere (the lane kernels make them 8 rays
+  // at a time, by ray_terms' float steps).
+  KDT_HD BasicRobustIntersector(const TreeRef& tree, const PluckerIntersector& fast, const Ray& ray, double moved,
+                                const RobustRayTerms& terms)
       : fast_(fast),
         o_{ray.o[0], ray.o[1], ray.o[2]},
         d_{ray.d[0], ray.d[1], ray.d[2]},
@@ -66,21 +80,30 @@ class BasicRobustIntersector {
         moved_(moved),
         robust_(tree.robust),
         vertices_(tree.vertices),
-        face_ids_(tree.face_ids) {
-    const Vec3 o = fast_.origin(), d = fast_.direction();
+        face_ids_(tree.face_ids),
+        d_max_(terms.d_max),
+        m_max_(terms.m_max),
+        o_err_{terms.o_err[0], terms.o_err[1], terms.o_err[2]} {}
+
+  // The filter's ray terms of the line FAST, from the (moved) origin ORIGIN.
+  KDT_HD static RobustRayTerms ray_terms(const TreeRef& tree, const PluckerIntersector& fast, const float* origin,
+                                         double moved) {
+    const Vec3 o = fast.origin(), d = fast.direction();
     // The moved origin's rounding, in the records' unit (0 for an origin as given).
     const float move_error = moved == 0.0 ? 0.0f
                                           : kUnitRoundoff * tree.record_unit *
                                                 max_f(max_f(abs_f(origin[0]), abs_f(origin[1])), abs_f(origin[2]));
     const float oe[3] = {abs_f(o.x) + move_error, abs_f(o.y) + move_error, abs_f(o.z) + move_error};
     const float de[3] = {abs_f(d.x), abs_f(d.y), abs_f(d.z)};
-    d_max_ = max_f(max_f(de[0], de[1]), de[2]);
-    m_max_ = 0.0f;
+    RobustRayTerms terms;
+    terms.d_max = max_f(max_f(de[0], de[1]), de[2]);
+    terms.m_max = 0.0f;
     for (int i = 0; i < 3; ++i) {
       const int j = (i + 1) % 3, k = (i + 2) % 3;
-      m_max_ = max_f(m_max_, oe[j] * de[k] + oe[k] * de[j]);
+      terms.m_max = max_f(terms.m_max, oe[j] * de[k] + oe[k] * de[j]);
     }
-    for (int i = 0; i < 3; ++i) o_err_[i] = oe[i];
+    for (int i = 0; i < 3; ++i) terms.o_err[i] = oe[i];
+    return terms;
   }
 
   KDT_HD bool usable() const { return fast_.usable() && robust_ != nullptr; }

@@ -97,6 +97,7 @@ struct RayFeed {
   alignas(64) float o[3][W], inv_d[3][W], slack[3][W], plucker[9][W];
   alignas(64) float t0[W], t1[W], tmin[W], tmax[W];
   alignas(64) int32_t parallel[3][W];  // -1 or 0
+  alignas(64) float terms[5][W];       // robust mode: RobustRayTerms (o_err x 3, d_max, m_max)
   double moved[W];                     // far_origin.h
   size_t first = 0;                    // ray index of entry 0
   int order[W];
@@ -119,6 +120,12 @@ bool feed_far_ray(const TreeRef& tree, const Ray& ray, RayFeed<Isa>& feed, int j
   float line[9];
   isect.line(line);
   for (int r = 0; r < 9; ++r) feed.plucker[r][j] = line[r];
+  if constexpr (kRobust) {
+    const RobustRayTerms terms = RobustIntersector::ray_terms(tree, isect, p.o, moved);
+    for (int a = 0; a < 3; ++a) feed.terms[a][j] = terms.o_err[a];
+    feed.terms[3][j] = terms.d_max;
+    feed.terms[4][j] = terms.m_max;
+  }
   for (int a = 0; a < 3; ++a) {
     feed.o[a][j] = p.o[a];
     feed.inv_d[a][j] = p.inv_d[a];
@@ -196,6 +203,21 @@ template <bool kRobust, class Isa>
     pm[a] = po[b] * pd[c] - po[c] * pd[b];
     valid = valid & (abs(pd[a]) <= max_line) & (abs(pm[a]) <= max_line);
   }
+  if constexpr (kRobust) {  // RobustIntersector::ray_terms for an origin as given (far ones: feed_far_ray)
+    vfloat oe[3], de[3];
+    for (int a = 0; a < 3; ++a) {
+      oe[a] = abs(po[a]);
+      de[a] = abs(pd[a]);
+      oe[a].store(feed.terms[a]);
+    }
+    max(max(de[0], de[1]), de[2]).store(feed.terms[3]);
+    vfloat m_max = zero;
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      m_max = max(m_max, oe[b] * de[c] + oe[c] * de[b]);
+    }
+    m_max.store(feed.terms[4]);
+  }
   unsigned enter = (and_not(valid, outside) & (t0 <= t1)).bits();
   for (int a = 0; a < 3; ++a) {
     po[a].store(feed.plucker[a]);
@@ -233,10 +255,10 @@ template <class Isa, class Q, int kStack>
   if constexpr (Lanes<Isa, Q, kStack>::kRobust) {  // trace_ray_robust's set-up, from the feed's values
     const Ray& ray = rays[lanes.ray_index[k]];
     const double moved = feed.moved[j];
-    const float origin[3] = {feed.o[0][j], feed.o[1][j], feed.o[2][j]};
     float line[9];
     for (int r = 0; r < 9; ++r) line[r] = feed.plucker[r][j];
-    const auto* isect = new (lanes.robust[k]) RobustIntersector(tree, PluckerIntersector::of_line(line), origin, ray, moved);
+    const RobustRayTerms terms{{feed.terms[0][j], feed.terms[1][j], feed.terms[2][j]}, feed.terms[3][j], feed.terms[4][j]};
+    const auto* isect = new (lanes.robust[k]) RobustIntersector(tree, PluckerIntersector::of_line(line), ray, moved, terms);
     const float slack = max_f(max_f(max_f(0.0f, feed.slack[0][j]), feed.slack[1][j]), feed.slack[2][j]);
     new (lanes.query[k]) Q(moved_down(ray.tmin, moved), moved_up(ray.tmax, moved), slack, isect);
     feed.t0[j] -= slack;  // traverse_stack's root margin for robust queries (the entry is taken once)
