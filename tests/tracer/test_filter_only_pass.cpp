@@ -2,7 +2,8 @@
 // through the same core): on every ray where it does not give up it must return the exact mode's
 // hit bit for bit, since trace_kernel.cu keeps those hits and traces only the others again. Hard
 // rays (lines through vertices, probes at shared edges and vertices, axis-parallel ones, a mesh
-// far from the origin, random full lines) so that both outcomes occur.
+// far from the origin, random full lines) so that both outcomes occur. On a GPU: both passes
+// there give the exact mode's hits bit for bit.
 #include <catch2/catch.hpp>
 
 #include <cstring>
@@ -18,6 +19,12 @@
 #include "test_rays.h"
 #include "trace_helpers.h"
 #include "tracer/core/trace.h"
+#include "tracer/host_tree.h"
+#if defined(KDT_HAVE_CUDA)
+#include "tracer/cuda/gpu_error.h"
+#include "tracer/cuda/gpu_tracer.h"
+#include "tracer/gpus.h"
+#endif
 
 using namespace kdt;
 using namespace kdt::test;
@@ -96,3 +103,47 @@ TEST_CASE("the robust first pass keeps only the exact mode's hits, and gives up 
   }
   WARN(report.str());
 }
+
+#if defined(KDT_HAVE_CUDA)
+TEST_CASE("GPU back ends: robust hits in two passes, bit for bit the exact mode's", "[tracer][robust]") {
+  const builder::TriangleSoup soup = load_sample("spot.ply");
+  builder::BuildOptions options;
+  options.robust = true;
+  const auto tree = builder::build_tree(soup, options);
+  const format::TreeView view = format::view_of(tree);
+  const tracer::TreeRef ref = tracer::ref_of(view);
+  std::vector<tracer::Ray> rays = vertex_lines(soup, 3000, 11);
+  for (const auto& r : edge_probe_rays(soup, tree.scene, 3000).rays) rays.push_back(r);
+  for (const auto& r : rays_from_outside(tree.scene, 3001, 12)) rays.push_back(r);
+  if (tracer::visible_gpu_count() == 0) {
+    WARN("no GPU visible: only the refusal is checked");
+    CHECK_THROWS_AS(tracer::GpuTracer(0, view), tracer::GpuError);
+    return;
+  }
+  for (const auto query : {tracer::Query::kClosest, tracer::Query::kAny}) {
+    std::vector<tracer::Hit> exact(rays.size()), gpu(rays.size());
+    size_t gave_up = 0;
+    tracer::with_stack_size(ref.max_depth, [&](auto stack) {
+      constexpr int kStack = decltype(stack)::value;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        bool g = false;
+        if (query == tracer::Query::kClosest) {
+          exact[i] = tracer::trace_ray_robust<tracer::Query::kClosest, kStack, false>(ref, rays[i]);
+          (void)tracer::trace_ray_robust<tracer::Query::kClosest, kStack, false, tracer::FilterOnlyIntersector>(ref, rays[i], &g);
+        } else {
+          exact[i] = tracer::trace_ray_robust<tracer::Query::kAny, kStack, false>(ref, rays[i]);
+          (void)tracer::trace_ray_robust<tracer::Query::kAny, kStack, false, tracer::FilterOnlyIntersector>(ref, rays[i], &g);
+        }
+        gave_up += g;
+      }
+    });
+    CHECK(gave_up > 0);  // the second pass has work
+    tracer::GpuTracer card(0, view);
+    card.trace(rays, gpu, query, nullptr, true);
+    size_t differ = 0;
+    for (size_t i = 0; i < rays.size(); ++i) differ += !same_bits(gpu[i], exact[i]);
+    INFO(gave_up << " of " << rays.size() << " rays for the second pass");
+    CHECK(differ == 0);
+  }
+}
+#endif
