@@ -155,13 +155,14 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   data.record_scale.scale_log2 = scale_log2;
   const size_t triangle_count = tris.size();
   const std::vector<uint32_t> old_of_new = depth_first_record_order(layout.nodes, layout.leaf_refs, triangle_count);
-  data.triangles.resize(triangle_count);
+  if (!options.defer_records) data.triangles.resize(triangle_count);
   std::vector<uint32_t> record_faces(triangle_count);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, triangle_count, 8192), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t k = r.begin(); k < r.end(); ++k) {
+      record_faces[k] = tris.face(old_of_new[k]);
+      if (options.defer_records) continue;
       const Triangle t = tris[old_of_new[k]];
       data.triangles[k] = make_record(t[0], t[1], t[2], origin, scale_log2);
-      record_faces[k] = tris.face(old_of_new[k]);
     }
   });
   if (options.robust) {
@@ -192,8 +193,9 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   info.max_depth_limit = uint32_t(params.max_depth);
   info.threads = options.reproducible ? 0u : uint32_t(threads);
   info.build_seconds = options.reproducible ? 0.0 : seconds;
-  info.sah_cost = format::compute_stats(format::view_of(data), options.traversal_cost,
-                                        options.intersection_cost).sah_cost;
+  format::TreeView view = format::view_of(data);
+  if (options.defer_records) view.records_made_apart = triangle_count;
+  info.sah_cost = format::compute_stats(view, options.traversal_cost, options.intersection_cost).sah_cost;
   info.dropped_degenerate = dropped;
   info.leaf_count = layout.leaf_count;
   info.empty_leaf_count = layout.empty_leaf_count;

@@ -27,6 +27,10 @@ struct BuildOptions {
   bool robust = false;
   // Also write the ROPES section (spec/FORMAT.md): per leaf its box and its six ropes.
   bool ropes = false;
+  // Leave the triangle records out of the result (TreeData::triangles empty, 96 bytes a triangle
+  // not held): write it with format::write_tree(path, data, record_source(soup, data))
+  // (builder/record_source.h), which makes them as it writes them.
+  bool defer_records = false;
   // Called from time to time with the fraction of work done (0..1); may be empty.
   std::function<void(double)> progress;
 };

@@ -37,6 +37,9 @@ bool check_file(std::span<const unsigned char> bytes, CheckLog& log, TreeView& v
 // VIEW's spans must be readable (check_file passed, or the view of a TreeData).
 void check_tree(const TreeView& view, CheckLog& log);
 
+// The triangle records OUT, the first of them record FIRST of the tree: all finite. Empty when fine.
+std::string check_triangles(std::span<const TriangleRecord> triangles, uint64_t first);
+
 // The ROPES section against the tree (needs the nodes' checks passed); empty when fine or absent.
 std::string check_ropes(const TreeView& view);
 

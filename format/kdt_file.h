@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -52,7 +53,11 @@ struct TreeView {
   bool ropes = false;                            // the ROPES section is present (then the two spans below)
   std::span<const uint32_t> rope_leaf_index;     // per node: its leaf number, or kNotALeaf
   std::span<const RopeLeaf> rope_leaves;
+  // Triangle records that are not in the view (TRIANGLES empty) because they are made as the
+  // file is written (write_tree with a TriangleSource): their count. 0 for every other view.
+  uint64_t records_made_apart = 0;
 
+  uint64_t record_count() const { return triangles.size() + records_made_apart; }
   bool robust() const { return !robust_records.empty(); }
   bool has_ropes() const { return ropes; }
 
@@ -67,6 +72,18 @@ TreeView view_of(const TreeData& data);
 // checks first and refuses an invalid tree. Throws FormatError (naming the file) on an invalid
 // tree or on any I/O failure.
 void write_tree(const std::string& path, const TreeData& data);
+
+// The triangle records of a tree made on demand, for trees whose records (96 bytes a triangle)
+// are not to be held whole: writes records [FIRST, FIRST + OUT.size()) into OUT. It must give the
+// same records every time it is asked.
+using TriangleSource = std::function<void(uint64_t first, std::span<TriangleRecord> out)>;
+
+// As write_tree, for DATA without triangle records (DATA.triangles empty; the scene's triangle
+// count says how many SOURCE makes). The records are made a chunk at a time, twice: once for the
+// checks and the section's checksum (which the directory at the file's start holds), once to
+// write them. A source that gives other records the second time is refused (FormatError, no
+// file). Memory: DATA plus one chunk.
+void write_tree(const std::string& path, const TreeData& data, const TriangleSource& source);
 
 // The bytes write_tree would write, without checking the tree (for tests, fuzz seeds and tools
 // that produce files in memory).

@@ -23,9 +23,9 @@ std::string check_counts(const TreeView& v) {
   if (s.ref_count != v.leaf_refs.size())
     return "section SCENE: reference count " + str(s.ref_count) +
            " does not match section LEAF_REFS (" + str(v.leaf_refs.size()) + " references)";
-  if (s.triangle_count != v.triangles.size())
+  if (s.triangle_count != v.record_count())
     return "section SCENE: triangle count " + str(s.triangle_count) +
-           " does not match section TRIANGLES (" + str(v.triangles.size()) + " records)";
+           " does not match section TRIANGLES (" + str(v.record_count()) + " records)";
   if (!v.face_ids.empty() && v.face_ids.size() != s.triangle_count)
     return "section FACE_IDS: " + str(v.face_ids.size()) + " ids for " + str(s.triangle_count) +
            " triangle records";
@@ -82,17 +82,17 @@ std::string check_leaf_ranges(const TreeView& v) {
 
 std::string check_references(const TreeView& v) {
   for (uint64_t i = 0; i < v.leaf_refs.size(); ++i)
-    if (v.leaf_refs[i] >= v.triangles.size())
+    if (v.leaf_refs[i] >= v.record_count())
       return "section LEAF_REFS: reference " + str(i) + " is " + str(v.leaf_refs[i]) +
-             ", not below the triangle count " + str(v.triangles.size());
+             ", not below the triangle count " + str(v.record_count());
   return {};
 }
 
 std::string check_face_ids(const TreeView& v) {
   const uint32_t faces = v.scene->mesh_face_count;
   if (v.face_ids.empty()) {
-    if (v.triangles.size() > faces)
-      return "section SCENE: " + str(v.triangles.size()) + " triangle records but " + str(faces) +
+    if (v.record_count() > faces)
+      return "section SCENE: " + str(v.record_count()) + " triangle records but " + str(faces) +
              " mesh faces, and no FACE_IDS section (identity)";
     return {};
   }
@@ -103,17 +103,21 @@ std::string check_face_ids(const TreeView& v) {
   return {};
 }
 
-std::string check_triangles(std::span<const TriangleRecord> triangles) {
+}  // namespace
+
+std::string check_triangles(std::span<const TriangleRecord> triangles, uint64_t first) {
   for (uint64_t i = 0; i < triangles.size(); ++i) {
     const TriangleRecord& t = triangles[i];
     bool finite = true;
     for (const auto& edge : t.edge)
       for (float x : edge) finite = finite && std::isfinite(x);
     for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(t.v0[k]) && std::isfinite(t.normal[k]);
-    if (!finite) return "section TRIANGLES: record " + str(i) + " has a non-finite value";
+    if (!finite) return "section TRIANGLES: record " + str(first + i) + " has a non-finite value";
   }
   return {};
 }
+
+namespace {
 
 std::string check_build_info(const BuildInfo* b) {
   if (!b) return {};
@@ -133,8 +137,8 @@ std::string check_robust(const TreeView& v) {
   if (v.robust_records.empty() || v.vertices.empty())
     return std::string("section ") + (v.vertices.empty() ? "VERTICES" : "ROBUST_RECORDS") +
            ": missing (the robust sections come together)";
-  if (v.robust_records.size() != v.triangles.size())
-    return "section ROBUST_RECORDS: " + str(v.robust_records.size()) + " records for " + str(v.triangles.size()) +
+  if (v.robust_records.size() != v.record_count())
+    return "section ROBUST_RECORDS: " + str(v.robust_records.size()) + " records for " + str(v.record_count()) +
            " triangle records";
   const uint64_t vertex_count = v.vertices.size() / 3;
   for (uint64_t i = 0; i < v.vertices.size(); ++i)
@@ -187,7 +191,7 @@ void check_tree(const TreeView& v, CheckLog& log) {
   log.record("leaf ranges", check_leaf_ranges(v));
   log.record("references", check_references(v));
   log.record("face ids", check_face_ids(v));
-  log.record("triangles", check_triangles(v.triangles));
+  log.record("triangles", check_triangles(v.triangles, 0));
   log.record("build info", check_build_info(v.build_info));
   log.record("record scale", std::abs(v.record_scale_log2) <= kMaxRecordScaleLog2 ? "" :
              "section RECORD_SCALE: scale 2^" + std::to_string(v.record_scale_log2) + " beyond 2^" +

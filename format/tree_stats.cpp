@@ -71,7 +71,8 @@ TreeStats compute_stats(const TreeView& tree, float traversal_cost, float inters
     stack.push_back(below);
   }
   s.mean_leaf_depth = s.leaves ? depth_sum / s.leaves : 0.0;
-  s.references_per_triangle = tree.triangles.empty() ? 0.0 : double(s.references) / double(tree.triangles.size());
+  const uint64_t records = tree.record_count();
+  s.references_per_triangle = records == 0 ? 0.0 : double(s.references) / double(records);
   s.sah_cost = traversal_cost * s.expected_traversals + intersection_cost * s.expected_intersections;
   return s;
 }

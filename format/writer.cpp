@@ -1,5 +1,9 @@
 // Writing: lay the sections out (64-byte aligned, each with its checksum) and write them through
 // OutputFile (temporary file, fsync, rename). The tree is checked with the reader's own checks first.
+// Triangle records from a TriangleSource are made a chunk at a time, once for the checks and the
+// checksum (the directory, at the file's start, holds it) and once to write them: the file stays
+// written front to back, so a character device still works, and no record is held beyond a chunk.
+#include <algorithm>
 #include <cstring>
 
 #include "format/checks.h"
@@ -11,9 +15,13 @@ namespace {
 
 uint64_t align_up(uint64_t x) { return (x + kSectionAlignment - 1) / kSectionAlignment * kSectionAlignment; }
 
+// Records made per call of a TriangleSource: 6 MiB.
+constexpr uint64_t kChunkRecords = uint64_t(1) << 16;
+
 struct Planned {
   SectionEntry entry;
   const void* data;
+  bool from_source = false;  // the TRIANGLES section of write_tree(path, data, source)
 };
 
 struct Plan {
@@ -27,8 +35,20 @@ struct Plan {
   }
 };
 
+// Gives USE(first, records) the records of SOURCE, COUNT in all, a chunk at a time.
+template <class Use>
+void for_each_chunk(const TriangleSource& source, uint64_t count, Use&& use) {
+  std::vector<TriangleRecord> chunk(size_t(std::min(count, kChunkRecords)));
+  for (uint64_t first = 0; first < count; first += chunk.size()) {
+    const std::span<TriangleRecord> part(chunk.data(), size_t(std::min<uint64_t>(chunk.size(), count - first)));
+    source(first, part);
+    use(first, std::span<const TriangleRecord>(part));
+  }
+}
+
 // Section order: SCENE, NODES, LEAF_REFS, TRIANGLES, then the optional ones when present.
-Plan plan_file(const TreeData& t) {
+// STREAMED_CHECKSUM: the checksum of the records a TriangleSource makes, when it makes them.
+Plan plan_file(const TreeData& t, const uint64_t* streamed_checksum = nullptr) {
   Plan plan;
   auto add = [&](SectionKind kind, uint32_t flags, const void* data, uint64_t size) {
     plan.sections.push_back({SectionEntry{uint32_t(kind), flags, 0, size, checksum(data, size)}, data});
@@ -36,7 +56,12 @@ Plan plan_file(const TreeData& t) {
   add(SectionKind::kScene, 0, &t.scene, sizeof t.scene);
   add(SectionKind::kNodes, 0, t.nodes.data(), t.nodes.size() * sizeof(Node));
   add(SectionKind::kLeafRefs, 0, t.leaf_refs.data(), t.leaf_refs.size() * sizeof(uint32_t));
-  add(SectionKind::kTriangles, 0, t.triangles.data(), t.triangles.size() * sizeof(TriangleRecord));
+  if (streamed_checksum) {
+    const uint64_t size = uint64_t(t.scene.triangle_count) * sizeof(TriangleRecord);
+    plan.sections.push_back({SectionEntry{uint32_t(SectionKind::kTriangles), 0, 0, size, *streamed_checksum}, nullptr, true});
+  } else {
+    add(SectionKind::kTriangles, 0, t.triangles.data(), t.triangles.size() * sizeof(TriangleRecord));
+  }
   if (!t.face_ids.empty())
     add(SectionKind::kFaceIds, kSectionOptional, t.face_ids.data(), t.face_ids.size() * sizeof(uint32_t));
   if (t.has_build_info)
@@ -78,15 +103,27 @@ std::vector<unsigned char> head_bytes(const Plan& plan) {
   return out;
 }
 
-// The sections at their planned offsets, zeros between them.
-void write_planned(OutputFile& file, const Plan& plan) {
+// The sections at their planned offsets, zeros between them; records from SOURCE where planned so.
+// Returns the checksum of the records SOURCE gave this time (0 without a source).
+uint64_t write_planned(OutputFile& file, const Plan& plan, const TriangleSource* source = nullptr) {
   static const unsigned char zeros[kSectionAlignment] = {};
   const std::vector<unsigned char> head = head_bytes(plan);
   file.write(head.data(), head.size());
+  uint64_t streamed = 0;
   for (const Planned& p : plan.sections) {
     if (p.entry.offset > file.written()) file.write(zeros, size_t(p.entry.offset - file.written()));
-    file.write(p.data, size_t(p.entry.size));
+    if (!p.from_source) {
+      file.write(p.data, size_t(p.entry.size));
+      continue;
+    }
+    ChecksumStream sum;
+    for_each_chunk(*source, p.entry.size / sizeof(TriangleRecord), [&](uint64_t, std::span<const TriangleRecord> part) {
+      sum.update(part.data(), part.size_bytes());
+      file.write(part.data(), part.size_bytes());
+    });
+    streamed = sum.digest();
   }
+  return streamed;
 }
 
 }  // namespace
@@ -139,6 +176,32 @@ void write_tree(const std::string& path, const TreeData& data) {
     file.commit();
   } catch (const FileError& e) {
     throw FormatError(e.what());  // the one error type of the format's API
+  }
+}
+
+void write_tree(const std::string& path, const TreeData& data, const TriangleSource& source) {
+  if (!data.triangles.empty() || !source)
+    throw FormatError(path + ": refusing to write: a tree written from a record source holds no records of its own");
+  detail::CheckLog log(path + ": refusing to write an invalid tree", /*strict=*/true);
+  TreeView view = view_of(data);
+  view.records_made_apart = data.scene.triangle_count;
+  detail::check_tree(view, log);
+  const uint64_t count = data.scene.triangle_count;
+  ChecksumStream sum;
+  for_each_chunk(source, count, [&](uint64_t first, std::span<const TriangleRecord> part) {
+    if (std::string problem = detail::check_triangles(part, first); !problem.empty()) log.record("triangles", problem);
+    sum.update(part.data(), part.size_bytes());
+  });
+  const uint64_t checked = sum.digest();
+
+  const Plan plan = plan_file(data, &checked);
+  try {
+    OutputFile file(path, "tree");
+    if (write_planned(file, plan, &source) != checked)
+      throw FormatError(path + ": the triangle records changed between the check and the write; nothing written");
+    file.commit();
+  } catch (const FileError& e) {
+    throw FormatError(e.what());
   }
 }
 

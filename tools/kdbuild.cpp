@@ -11,6 +11,7 @@
 #include "builder/build.h"
 #include "builder/phase_use.h"
 #include "builder/progress_bar.h"
+#include "builder/record_source.h"
 #include "format/file_io.h"
 #include "format/kdt_file.h"
 #include "tools/option_checks.h"
@@ -78,12 +79,13 @@ int main(int argc, char** argv) {
     {
       kdt::builder::ProgressBar bar("kdbuild " + mesh_path, !quiet && isatty(STDERR_FILENO));
       options.progress = [&bar](double fraction) { bar.update(fraction); };
+      options.defer_records = true;  // made as they are written: never all held
       tree = kdt::builder::build_tree(soup, options, &report);
     }
     doing = "writing " + out_path;
     phases.insert(phases.end(), report.phases.begin(), report.phases.end());
     clock.start("write");
-    kdt::format::write_tree(out_path, tree);
+    kdt::format::write_tree(out_path, tree, kdt::builder::record_source(soup, tree));
     clock.stop();
     if (report.tiny_features > 0)
       std::fprintf(stderr,
