@@ -135,6 +135,7 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   params.cost = {double(options.traversal_cost), double(options.intersection_cost),
                  double(options.empty_bonus)};
   params.max_leaf_size = options.max_leaf_size;
+  params.binned_above = options.binned_above;
   const int depth_limit = options.max_depth >= 0 ? options.max_depth : default_max_depth(tris.size());
   params.max_depth = std::min(depth_limit, int(format::kMaxTreeDepth));
   params.progress = options.progress;

@@ -12,6 +12,10 @@
 
 namespace kdt::builder {
 
+// Meshes up to this size are built by the exact sweep alone (the top levels of larger ones are
+// binned: spec/BUILD.md).
+inline constexpr uint32_t kDefaultBinnedAbove = 16384;
+
 // Defaults are documented in spec/BUILD.md and `kdbuild --help`.
 struct BuildOptions {
   float traversal_cost = format::kDefaultTraversalCost;        // K_T of the SAH
@@ -19,6 +23,9 @@ struct BuildOptions {
   float empty_bonus = 0.2f;        // cost factor (1 - bonus) when one child is empty (W&H: 0.8)
   uint32_t max_leaf_size = 1;      // nodes with at most this many triangles are not split
   int max_depth = -1;              // -1: 8 + 1.3 log2 N (rounded)
+  // Nodes with more triangles choose their plane among the boundaries of 1024 bins per axis
+  // instead of every candidate (spec/BUILD.md, "Binned top levels"); 0: the exact sweep everywhere.
+  uint32_t binned_above = kDefaultBinnedAbove;
   int threads = 0;                 // 0: all cores; the tree never depends on it
   // Store 0 for BuildInfo::build_seconds and ::threads, the only bytes of the file that depend
   // on the run rather than on the input: the file is then byte-identical across runs.

@@ -10,8 +10,11 @@ using Vec3d = std::array<double, 3>;
 
 Vec3d relative(const Vec3f& p, const std::array<float, 3>& origin, int scale_log2) {
   // float - float is exact in double for the ranges a float holds, and so is the power-of-two scale.
+  // ldexp is a library call; unscaled records (the usual case) skip it, with the same bits.
   Vec3d r;
-  for (int k = 0; k < 3; ++k) r[k] = std::ldexp(double(p[k]) - origin[k], -scale_log2);
+  for (int k = 0; k < 3; ++k) r[k] = double(p[k]) - origin[k];
+  if (scale_log2 != 0)
+    for (int k = 0; k < 3; ++k) r[k] = std::ldexp(r[k], -scale_log2);
   return r;
 }
 

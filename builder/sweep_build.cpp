@@ -13,6 +13,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "builder/binned_levels.h"
 #include "builder/events.h"
 
 namespace kdt::builder {
@@ -26,10 +27,12 @@ constexpr size_t kParallelClip = 4096;
 
 enum Side : uint8_t { kBoth = 0, kLeft = 1, kRight = 2 };
 
+using EventList = std::vector<uint64_t>;
+
 struct NodeWork {
   Box3f box;
   std::vector<uint32_t> ids;      // triangles of the node (indices into tris), ascending
-  std::vector<uint64_t> ev[3];    // sorted events per axis, local indices into ids
+  EventList ev[3];                // sorted events per axis, local indices into ids
 };
 
 struct Split {
@@ -53,12 +56,8 @@ class Builder {
 
     NodeWork left, right;
     split_node(w, best, left, right);
-    out.axis = best.axis;
-    out.split = best.pos;
-    out.children = std::make_unique<TmpNode[]>(2);
-    TmpNode* kids = out.children.get();
-    const double total = double(left.ids.size() + right.ids.size());
-    const double wl = total > 0 ? weight * double(left.ids.size()) / total : weight / 2;
+    TmpNode* kids = make_inner(out, best.axis, best.pos);
+    const double wl = share_below(weight, left.ids.size(), right.ids.size());
     const double wr = weight - wl;
     if (n >= kParallelSubtree) {
       tbb::parallel_invoke([&] { build(left, depth + 1, wl, kids[0]); },
@@ -77,7 +76,7 @@ class Builder {
       std::copy(w.ids.begin(), w.ids.end(), leaf.refs.get());
     }
     std::vector<uint32_t>().swap(w.ids);
-    for (auto& e : w.ev) std::vector<uint64_t>().swap(e);
+    for (auto& e : w.ev) EventList().swap(e);
     report(weight);
   }
 
@@ -119,7 +118,7 @@ class Builder {
                             double(box.hi[2]) - double(box.lo[2])};
     const double area = half_area(dims[0], dims[1], dims[2]);
     const uint32_t lo_bits = order_bits(box.lo[k]), hi_bits = order_bits(box.hi[k]);
-    const std::vector<uint64_t>& ev = w.ev[k];
+    const EventList& ev = w.ev[k];
     uint32_t n_left = 0, n_right = uint32_t(w.ids.size());
     const size_t m = ev.size();
     size_t i = 0;
@@ -222,7 +221,7 @@ class Builder {
 
     const auto events_of_axis = [&](int axis) {
       // New events of the clipped straddlers, sorted.
-      std::vector<uint64_t> fresh[2];
+      EventList fresh[2];
       for (size_t j = 0; j < ns; ++j) {
         const uint32_t l = straddlers[j];
         if (in_child[j] & 1) add_events(left_bounds[j], axis, left_index[l], fresh[0]);
@@ -237,7 +236,7 @@ class Builder {
         const uint8_t sd = side[event_local(e)];
         if (sd != kBoth) ++kept[sd - 1];
       }
-      std::vector<uint64_t>* out[2] = {&left.ev[axis], &right.ev[axis]};
+      EventList* out[2] = {&left.ev[axis], &right.ev[axis]};
       size_t fill[2] = {fresh[0].size(), fresh[1].size()};
       for (int c = 0; c < 2; ++c) out[c]->resize(fresh[c].size() + kept[c]);
       for (uint64_t e : w.ev[axis]) {
@@ -245,10 +244,10 @@ class Builder {
         if (side[l] == kLeft) (*out[0])[fill[0]++] = with_local(e, left_index[l]);
         else if (side[l] == kRight) (*out[1])[fill[1]++] = with_local(e, right_index[l]);
       }
-      std::vector<uint64_t>().swap(w.ev[axis]);
+      EventList().swap(w.ev[axis]);
       for (int c = 0; c < 2; ++c) {
-        std::vector<uint64_t>& o = *out[c];
-        const std::vector<uint64_t>& f = fresh[c];
+        EventList& o = *out[c];
+        const EventList& f = fresh[c];
         size_t i = f.size(), j = 0, wpos = 0;
         while (j < f.size()) o[wpos++] = (i < o.size() && o[i] < f[j]) ? o[i++] : f[j++];
       }
@@ -261,7 +260,7 @@ class Builder {
     std::vector<uint32_t>().swap(w.ids);
   }
 
-  static void add_events(const Box3f& b, int axis, uint32_t local, std::vector<uint64_t>& out) {
+  static void add_events(const Box3f& b, int axis, uint32_t local, EventList& out) {
     if (b.lo[axis] == b.hi[axis]) {
       out.push_back(make_event(b.lo[axis], EventType::kPlanar, local));
     } else {
@@ -275,6 +274,37 @@ class Builder {
   std::atomic<uint64_t> done_{0}, next_report_{0};
   std::mutex progress_mutex_;
 };
+
+// The sorted events of one axis of triangles with bounds BOUNDS (local index = position).
+// Keys are unique, so any sort gives the same order.
+void events_of_bounds(const std::vector<Box3f>& bounds, int axis, EventList& ev) {
+  ev.clear();
+  ev.reserve(2 * bounds.size());
+  for (uint32_t t = 0; t < uint32_t(bounds.size()); ++t) {
+    const Box3f& b = bounds[t];
+    if (b.lo[axis] == b.hi[axis]) {
+      ev.push_back(make_event(b.lo[axis], EventType::kPlanar, t));
+    } else {
+      ev.push_back(make_event(b.lo[axis], EventType::kStart, t));
+      ev.push_back(make_event(b.hi[axis], EventType::kEnd, t));
+    }
+  }
+  tbb::parallel_sort(ev.begin(), ev.end());
+}
+
+// A node of the binned levels as the sweep takes it: the same triangles and, from their clipped
+// bounds, the events the sweep would have carried down to it (clipping a one-sided triangle to
+// the child's box gives the bounds it had in the parent's).
+NodeWork to_events(BinnedWork& w) {
+  NodeWork node;
+  node.box = w.box;
+  node.ids = std::move(w.ids);
+  tbb::parallel_invoke([&] { events_of_bounds(w.bounds, 0, node.ev[0]); },
+                       [&] { events_of_bounds(w.bounds, 1, node.ev[1]); },
+                       [&] { events_of_bounds(w.bounds, 2, node.ev[2]); });
+  std::vector<Box3f>().swap(w.bounds);
+  return node;
+}
 
 }  // namespace
 
@@ -299,23 +329,19 @@ std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& roo
                     });
   for (size_t t = 0; t < tris.size(); ++t)
     if (!inside[t]) throw std::logic_error("sweep_build: a triangle lies outside the root box");
-  const auto root_events = [&](int axis) {
-    std::vector<uint64_t>& ev = root.ev[axis];
-    ev.reserve(2 * tris.size());
-    for (uint32_t t = 0; t < uint32_t(tris.size()); ++t) {
-      const Box3f& b = bounds[t];
-      if (b.lo[axis] == b.hi[axis]) {
-        ev.push_back(make_event(b.lo[axis], EventType::kPlanar, t));
-      } else {
-        ev.push_back(make_event(b.lo[axis], EventType::kStart, t));
-        ev.push_back(make_event(b.hi[axis], EventType::kEnd, t));
-      }
-    }
-    tbb::parallel_sort(ev.begin(), ev.end());
-  };
-  tbb::parallel_invoke([&] { root_events(0); }, [&] { root_events(1); }, [&] { root_events(2); });
-  std::vector<Box3f>().swap(bounds);
+  std::vector<uint8_t>().swap(inside);
   auto tree = std::make_unique<TmpNode>();
+  if (params.binned_above > 0 && tris.size() > params.binned_above) {
+    BinnedWork top{root.box, std::move(root.ids), std::move(bounds)};
+    build_binned(tris, params, top, 0, 1.0, *tree, [&builder](BinnedWork& w, int depth, double weight, TmpNode& out) {
+      NodeWork node = to_events(w);
+      builder.build(node, depth, weight, out);
+    });
+    return tree;
+  }
+  tbb::parallel_invoke([&] { events_of_bounds(bounds, 0, root.ev[0]); }, [&] { events_of_bounds(bounds, 1, root.ev[1]); },
+                       [&] { events_of_bounds(bounds, 2, root.ev[2]); });
+  std::vector<Box3f>().swap(bounds);
   builder.build(root, 0, 1.0, *tree);
   return tree;
 }

@@ -17,6 +17,8 @@ struct SweepParams {
   CostModel cost;
   uint32_t max_leaf_size = 1;  // nodes with at most this many triangles become leaves
   int max_depth = 0;           // nodes at this depth become leaves (root = 0)
+  // Nodes with more references choose their plane binned (builder/binned_levels.h); 0: never.
+  uint32_t binned_above = 0;
   std::function<void(double)> progress;  // fraction done, called from any thread, serialised
 };
 

@@ -3,6 +3,7 @@
 // this tree is the largest thing the build holds besides the mesh.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 
@@ -17,5 +18,19 @@ struct TmpNode {
 
   bool is_leaf() const { return axis == 3; }
 };
+
+// Makes OUT an inner node split at POS on AXIS; returns its two children (below, above).
+inline TmpNode* make_inner(TmpNode& out, int axis, float pos) {
+  out.axis = axis;
+  out.split = pos;
+  out.children = std::make_unique<TmpNode[]>(2);
+  return out.children.get();
+}
+
+// The progress share of the child below out of its parent's WEIGHT: in proportion to references.
+inline double share_below(double weight, size_t below, size_t above) {
+  const double total = double(below + above);
+  return total > 0 ? weight * double(below) / total : weight / 2;
+}
 
 }  // namespace kdt::builder

@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-depth", options.max_depth,
                  "depth limit (root = 0); default -1 = round(8 + 1.3 log2 N)")
       ->capture_default_str()->check(kdt::tools::whole_number(-1, kdt::format::kMaxTreeDepth));
+  app.add_option("--binned-above", options.binned_above,
+                 "nodes with more triangles choose their plane among bin boundaries (faster, less memory; "
+                 "spec/BUILD.md); 0 = the exact sweep everywhere")
+      ->capture_default_str()->check(kdt::tools::whole_number(0, UINT32_MAX));
   app.add_option("--threads", options.threads, "worker threads; 0 = all cores (the tree never depends on it)")
       ->capture_default_str()->check(kdt::tools::whole_number(0));
   app.add_flag("--reproducible", options.reproducible,

@@ -185,6 +185,18 @@ TEST_CASE("no lost triangles: sponza_dabrovic.ply (shared mesh)", "[builder][los
 }
 #endif
 
+// The binned top levels (builder/binned_levels.cpp) classify and clip by their own code: every
+// level binned down to nodes of 64 references.
+TEST_CASE("no lost triangles: binned top levels", "[builder][lost][binned]") {
+  kdt::builder::BuildOptions options;
+  options.binned_above = 64;
+  SECTION("spot.ply") { check_no_lost_triangles(kdt::test::load_sample("spot.ply"), options); }
+  SECTION("teapot.ply") { check_no_lost_triangles(kdt::test::load_sample("teapot.ply"), options); }
+  SECTION("architectural grid (triangles in split planes)") { check_no_lost_triangles(kdt::test::architectural_grid(6), options); }
+  SECTION("touching tetrahedra, tiny and huge triangles") { check_no_lost_triangles(kdt::test::touching_and_scales(), options); }
+  SECTION("random triangles offset by 1e6") { check_no_lost_triangles(kdt::test::random_triangles(300, 6, 0.1f, 1e6f), options); }
+}
+
 TEST_CASE("no lost triangles: synthetic hard cases", "[builder][lost]") {
   SECTION("architectural grid of axis-aligned quads") { check_no_lost_triangles(kdt::test::architectural_grid(6)); }
   SECTION("architectural grid far from the origin") { check_no_lost_triangles(kdt::test::architectural_grid(5, 1e6f)); }

@@ -1,0 +1,168 @@
+#include "builder/binned_levels.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
+#include <algorithm>
+#include <array>
+#include <limits>
+
+namespace kdt::builder {
+namespace {
+
+constexpr int kBins = 1024;
+constexpr size_t kGrain = size_t(1) << 14;
+
+enum Side : uint8_t { kBoth = 0, kLeft = 1, kRight = 2 };
+
+// Per axis, how many references have their lower (upper) bound in each bin.
+struct Histogram {
+  std::array<std::array<uint32_t, kBins>, 3> lo{}, hi{};
+};
+
+struct Plane {
+  double cost = std::numeric_limits<double>::infinity();
+  int axis = -1;
+  float pos = 0;
+};
+
+int bin_of(float x, double lo, double scale) {
+  const double b = (double(x) - lo) * scale;
+  return b <= 0 ? 0 : b >= kBins - 1 ? kBins - 1 : int(b);
+}
+
+// Integer counts: the sum is the same in any order, so the plane never depends on the threads.
+Histogram count_bins(const BinnedWork& w) {
+  double lo[3], scale[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = w.box.lo[k];
+    const double extent = double(w.box.hi[k]) - lo[k];
+    scale[k] = extent > 0 ? kBins / extent : 0;
+  }
+  tbb::enumerable_thread_specific<Histogram> parts;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, w.bounds.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    Histogram& h = parts.local();
+    for (size_t i = r.begin(); i < r.end(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        ++h.lo[k][bin_of(w.bounds[i].lo[k], lo[k], scale[k])];
+        ++h.hi[k][bin_of(w.bounds[i].hi[k], lo[k], scale[k])];
+      }
+  });
+  Histogram sum;
+  for (const Histogram& h : parts)
+    for (int k = 0; k < 3; ++k)
+      for (int b = 0; b < kBins; ++b) sum.lo[k][b] += h.lo[k][b], sum.hi[k][b] += h.hi[k][b];
+  return sum;
+}
+
+// The cheapest bin boundary: N_L = references whose lower bound lies in a bin below it, N_R =
+// upper bound in a bin above it (a reference that touches the boundary may count on the wrong
+// side: the plane's choice is estimated, its classification below is exact).
+Plane cheapest_boundary(const BinnedWork& w, const Histogram& h, const CostModel& cost) {
+  const Box3f& box = w.box;
+  const double dims[3] = {double(box.hi[0]) - double(box.lo[0]), double(box.hi[1]) - double(box.lo[1]),
+                          double(box.hi[2]) - double(box.lo[2])};
+  const double area = half_area(dims[0], dims[1], dims[2]);
+  Plane best;
+  if (!(area > 0)) return best;
+  const uint32_t n = uint32_t(w.ids.size());
+  for (int k = 0; k < 3; ++k) {
+    if (!(dims[k] > 0)) continue;
+    uint32_t n_left = 0, n_right = n;
+    float previous = box.lo[k];
+    for (int j = 1; j < kBins; ++j) {
+      n_left += h.lo[k][j - 1];
+      n_right -= h.hi[k][j - 1];
+      const float p = float(double(box.lo[k]) + dims[k] * j / kBins);
+      if (!(p > previous && p < box.hi[k])) continue;
+      previous = p;
+      double dl[3] = {dims[0], dims[1], dims[2]}, dr[3] = {dims[0], dims[1], dims[2]};
+      dl[k] = double(p) - double(box.lo[k]);
+      dr[k] = double(box.hi[k]) - double(p);
+      const double c = cost.split(half_area(dl[0], dl[1], dl[2]) / area, half_area(dr[0], dr[1], dr[2]) / area,
+                                  n_left, n_right);
+      if (c < best.cost) best = {c, k, p};
+    }
+  }
+  return best;
+}
+
+// The sweep's rule on the clipped bounds (builder/sweep_build.cpp, split_node): ends at or before
+// the plane left, starts at or after it right, flat in it left, across it both.
+Side side_of(const Box3f& b, int k, float p) {
+  if (b.lo[k] == b.hi[k]) return b.lo[k] <= p ? kLeft : kRight;
+  if (b.hi[k] <= p) return kLeft;
+  if (b.lo[k] >= p) return kRight;
+  return kBoth;
+}
+
+void split(const MeshTriangles& tris, BinnedWork& w, const Plane& s, BinnedWork& left, BinnedWork& right) {
+  const size_t n = w.ids.size();
+  const int k = s.axis;
+  left.box = right.box = w.box;
+  left.box.hi[k] = s.pos;
+  right.box.lo[k] = s.pos;
+  std::vector<uint8_t> side(n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) side[i] = side_of(w.bounds[i], k, s.pos);
+  });
+  // Straddlers clipped to each child, kept where their piece reaches off the plane (as the sweep
+  // keeps them): bit 0 left, bit 1 right.
+  std::vector<uint32_t> straddlers;
+  for (size_t i = 0; i < n; ++i)
+    if (side[i] == kBoth) straddlers.push_back(uint32_t(i));
+  const size_t ns = straddlers.size();
+  std::vector<Box3f> clipped_left(ns), clipped_right(ns);
+  std::vector<uint8_t> in_child(ns);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ns, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t j = r.begin(); j < r.end(); ++j) {
+      const Triangle t = tris[w.ids[straddlers[j]]];
+      uint8_t bits = 0;
+      if (clip_bounds(t[0], t[1], t[2], left.box, clipped_left[j]) && clipped_left[j].lo[k] < s.pos) bits |= 1;
+      if (clip_bounds(t[0], t[1], t[2], right.box, clipped_right[j]) && clipped_right[j].hi[k] > s.pos) bits |= 2;
+      in_child[j] = bits;
+    }
+  });
+  size_t count[2] = {0, 0};
+  for (size_t i = 0, j = 0; i < n; ++i) {
+    const uint8_t bits = side[i] == kBoth ? in_child[j++] : side[i];
+    count[0] += bits & 1, count[1] += (bits >> 1) & 1;
+  }
+  left.ids.reserve(count[0]), left.bounds.reserve(count[0]);
+  right.ids.reserve(count[1]), right.bounds.reserve(count[1]);
+  for (size_t i = 0, j = 0; i < n; ++i) {
+    if (side[i] != kBoth) {
+      BinnedWork& c = side[i] == kLeft ? left : right;
+      c.ids.push_back(w.ids[i]), c.bounds.push_back(w.bounds[i]);
+      continue;
+    }
+    if (in_child[j] & 1) left.ids.push_back(w.ids[i]), left.bounds.push_back(clipped_left[j]);
+    if (in_child[j] & 2) right.ids.push_back(w.ids[i]), right.bounds.push_back(clipped_right[j]);
+    ++j;
+  }
+  std::vector<uint32_t>().swap(w.ids);
+  std::vector<Box3f>().swap(w.bounds);
+}
+
+}  // namespace
+
+void build_binned(const MeshTriangles& tris, const SweepParams& params, BinnedWork& w, int depth, double weight,
+                  TmpNode& out, const ExactSubtree& exact) {
+  const uint32_t n = uint32_t(w.ids.size());
+  Plane best;
+  if (n > params.binned_above && depth < params.max_depth) best = cheapest_boundary(w, count_bins(w), params.cost);
+  if (best.axis < 0 || !(best.cost < params.cost.leaf(n))) return exact(w, depth, weight, out);
+
+  BinnedWork left, right;
+  split(tris, w, best, left, right);
+  TmpNode* kids = make_inner(out, best.axis, best.pos);
+  const double wl = share_below(weight, left.ids.size(), right.ids.size());
+  const auto child = [&](BinnedWork& c, double cw, TmpNode& node) {
+    if (c.ids.size() > params.binned_above) build_binned(tris, params, c, depth + 1, cw, node, exact);
+    else exact(c, depth + 1, cw, node);
+  };
+  tbb::parallel_invoke([&] { child(left, wl, kids[0]); }, [&] { child(right, weight - wl, kids[1]); });
+}
+
+}  // namespace kdt::builder
