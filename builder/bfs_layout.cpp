@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <memory>
 #include <stdexcept>
 
@@ -26,18 +27,37 @@ struct LevelCounts {
   std::array<size_t, kLevels> nodes{}, refs{};
 };
 
-void count(const TmpNode& n, uint32_t depth, LevelCounts& c, LayoutResult& out) {
+// A compacted subtree's node I (builder/tmp_tree.h): leaf or not, its count or the index of the
+// child above, its first reference or the split.
+bool compact_leaf(const CompactSubtree& s, uint32_t i) { return (s.nodes[i].word & 3) == 3; }
+uint32_t compact_high(const CompactSubtree& s, uint32_t i) { return s.nodes[i].word >> 2; }
+
+void count_leaf(uint32_t refs, uint32_t depth, LevelCounts& c, LayoutResult& out) {
+  if (refs > format::kMaxNodePayload)
+    throw std::length_error("kdbuild: a leaf or the reference list is too large for the format");
+  c.refs[depth] += refs;
+  out.max_depth = std::max(out.max_depth, depth);
+  ++out.leaf_count;
+  if (refs == 0) ++out.empty_leaf_count;
+}
+
+void check_depth(uint32_t depth) {
   if (depth + 1 >= kLevels) throw std::length_error("kdbuild: the tree is deeper than the format allows");
+}
+
+void count_compact(const CompactSubtree& s, uint32_t i, uint32_t depth, LevelCounts& c, LayoutResult& out) {
+  check_depth(depth);
   ++c.nodes[depth];
-  if (n.is_leaf()) {
-    if (n.ref_count > format::kMaxNodePayload)
-      throw std::length_error("kdbuild: a leaf or the reference list is too large for the format");
-    c.refs[depth] += n.ref_count;
-    out.max_depth = std::max(out.max_depth, depth);
-    ++out.leaf_count;
-    if (n.ref_count == 0) ++out.empty_leaf_count;
-    return;
-  }
+  if (compact_leaf(s, i)) return count_leaf(compact_high(s, i), depth, c, out);
+  count_compact(s, i + 1, depth + 1, c, out);
+  count_compact(s, compact_high(s, i), depth + 1, c, out);
+}
+
+void count(const TmpNode& n, uint32_t depth, LevelCounts& c, LayoutResult& out) {
+  if (n.is_compact()) return count_compact(*n.compact, 0, depth, c, out);
+  check_depth(depth);
+  ++c.nodes[depth];
+  if (n.is_leaf()) return count_leaf(n.ref_count, depth, c, out);
   count(n.children[0], depth + 1, c, out);
   count(n.children[1], depth + 1, c, out);
 }
@@ -72,12 +92,14 @@ class Placer {
 
   // Writes N (at DEPTH) and its subtree, freeing the subtree's memory.
   void place(TmpNode& n, uint32_t depth) {
+    if (n.is_compact()) {
+      place_compact(*n.compact, 0, depth);
+      n.compact.reset();
+      return;
+    }
     const size_t index = next_node_[depth]++;
     if (n.is_leaf()) {
-      const size_t first = next_ref_[depth];
-      next_ref_[depth] += n.ref_count;
-      if (n.ref_count > 0) std::copy(n.refs.get(), n.refs.get() + n.ref_count, refs_.get() + first);
-      nodes_[index] = format::Node::make_leaf(uint32_t(first), n.ref_count);
+      place_leaf(index, n.refs.get(), n.ref_count, depth);
       n.refs.reset();
     } else {
       nodes_[index] = format::Node::make_inner(uint32_t(n.axis), n.split, uint32_t(next_node_[depth + 1]));
@@ -89,6 +111,26 @@ class Placer {
   }
 
  private:
+  void place_leaf(size_t index, const uint32_t* refs, uint32_t count, uint32_t depth) {
+    const size_t first = next_ref_[depth];
+    next_ref_[depth] += count;
+    if (count > 0) std::copy(refs, refs + count, refs_.get() + first);
+    nodes_[index] = format::Node::make_leaf(uint32_t(first), count);
+  }
+
+  void place_compact(const CompactSubtree& s, uint32_t i, uint32_t depth) {
+    const size_t index = next_node_[depth]++;
+    if (compact_leaf(s, i)) {
+      place_leaf(index, s.refs.data() + s.nodes[i].payload, compact_high(s, i), depth);
+    } else {
+      const float split = std::bit_cast<float>(s.nodes[i].payload);
+      nodes_[index] = format::Node::make_inner(s.nodes[i].word & 3, split, uint32_t(next_node_[depth + 1]));
+      place_compact(s, i + 1, depth + 1);
+      place_compact(s, compact_high(s, i), depth + 1);
+    }
+    if (++placed_ % kGiveBackEvery == 0) give_back_free_memory();
+  }
+
   LayoutResult& out_;
   size_t node_count_ = 0, ref_count_ = 0;
   std::unique_ptr<format::Node[]> nodes_;

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "builder/binned_levels.h"
+#include "builder/compact_subtree.h"
 #include "builder/events.h"
 
 namespace kdt::builder {
@@ -335,7 +336,9 @@ std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& roo
     BinnedWork top{root.box, std::move(root.ids), std::move(bounds)};
     build_binned(tris, params, top, 0, 1.0, *tree, [&builder](BinnedWork& w, int depth, double weight, TmpNode& out) {
       NodeWork node = to_events(w);
-      builder.build(node, depth, weight, out);
+      TmpNode subtree;
+      builder.build(node, depth, weight, subtree);
+      compact_subtree(subtree, out);  // 8 bytes a node until the layout, instead of 40
     });
     return tree;
   }

@@ -1,22 +1,38 @@
-// The tree as the recursion builds it, before it is laid out breadth-first for the file. Compact
-// (32 bytes a node, one allocation per pair of children, none for an empty leaf): on large meshes
-// this tree is the largest thing the build holds besides the mesh.
+// The tree as the recursion builds it, before it is laid out breadth-first for the file (40
+// bytes a node, one allocation per pair of children, none for an empty leaf). Under the binned
+// levels each subtree the exact sweep built is kept compacted (8 bytes a node, its references in
+// one array: builder/compact_subtree.h), so that on large meshes the tree held until the layout
+// is a fraction of the mesh.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace kdt::builder {
 
+// A built subtree in preorder (an inner node's child below the plane follows it). Node words:
+// leaf: 3 | reference count << 2, payload = its first reference in REFS; inner: axis | index of
+// the child above << 2, payload = the split's float bits.
+struct CompactSubtree {
+  struct Node {
+    uint32_t word, payload;
+  };
+  std::vector<Node> nodes;
+  std::vector<uint32_t> refs;
+};
+
 struct TmpNode {
-  int axis = 3;  // 0, 1, 2: inner node split on that axis; 3: leaf
+  int axis = 3;  // 0, 1, 2: inner node split on that axis; 3: leaf; 4: a compacted subtree
   float split = 0;
-  uint32_t ref_count = 0;                // leaf: its references
-  std::unique_ptr<TmpNode[]> children;   // inner: below and above the plane
-  std::unique_ptr<uint32_t[]> refs;      // leaf: ref_count record indices, ascending
+  uint32_t ref_count = 0;                   // leaf: its references
+  std::unique_ptr<TmpNode[]> children;      // inner: below and above the plane
+  std::unique_ptr<uint32_t[]> refs;         // leaf: ref_count record indices, ascending
+  std::unique_ptr<CompactSubtree> compact;  // axis 4: the subtree rooted here
 
   bool is_leaf() const { return axis == 3; }
+  bool is_compact() const { return axis == 4; }
 };
 
 // Makes OUT an inner node split at POS on AXIS; returns its two children (below, above).
