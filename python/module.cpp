@@ -25,7 +25,8 @@ std::span<const T> checked_span(const py::array_t<T, py::array::c_style>& a, con
 std::shared_ptr<PyTree> build(const py::array_t<float, py::array::c_style>& vertices,
                               const py::array_t<uint32_t, py::array::c_style>& faces, float traversal_cost,
                               float intersection_cost, float empty_bonus, long long leaf_size, long long max_depth,
-                              long long threads, bool reproducible, bool robust, const std::string& name) {
+                              long long binned_above, long long threads, bool reproducible, bool robust,
+                              const std::string& name) {
   // The ranges kdbuild's options check (tools/kdbuild.cpp), in the same words.
   auto whole = [](const char* what, long long x, long long lo, long long hi) {
     if (x < lo || x > hi)
@@ -34,6 +35,7 @@ std::shared_ptr<PyTree> build(const py::array_t<float, py::array::c_style>& vert
   };
   whole("leaf_size", leaf_size, 0, UINT32_MAX);
   whole("max_depth", max_depth, -1, format::kMaxTreeDepth);
+  whole("binned_above", binned_above, 0, UINT32_MAX);
   whole("threads", threads, 0, INT_MAX);
   BuildOptions o;
   o.traversal_cost = traversal_cost;
@@ -41,6 +43,7 @@ std::shared_ptr<PyTree> build(const py::array_t<float, py::array::c_style>& vert
   o.empty_bonus = empty_bonus;
   o.max_leaf_size = uint32_t(leaf_size);
   o.max_depth = int(max_depth);
+  o.binned_above = uint32_t(binned_above);
   o.threads = int(threads);
   o.reproducible = reproducible;
   o.robust = robust;
@@ -119,7 +122,7 @@ PYBIND11_MODULE(_kdt, m) {
 
   m.def("build", &build, py::arg("vertices"), py::arg("faces"), py::kw_only(), py::arg("traversal_cost"),
         py::arg("intersection_cost"), py::arg("empty_bonus"), py::arg("leaf_size"), py::arg("max_depth"),
-        py::arg("threads"), py::arg("reproducible"), py::arg("robust"), py::arg("name"));
+        py::arg("binned_above"), py::arg("threads"), py::arg("reproducible"), py::arg("robust"), py::arg("name"));
   m.def("open", [](const std::string& path) {
         py::gil_scoped_release unlocked;
         return std::make_shared<PyTree>(Tree::open(path));

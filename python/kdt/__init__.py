@@ -27,7 +27,7 @@ __all__ = ["build", "open", "load_mesh", "Tree", "GpuArray", "NO_HIT", "HAVE_CUD
            "Error", "InputError", "FormatError", "FileError", "GpuError"]
 
 _BUILD_DEFAULTS = dict(traversal_cost=1.0, intersection_cost=0.5, empty_bonus=0.2, leaf_size=1,
-                       max_depth=-1, threads=0, reproducible=False, robust=False)
+                       max_depth=-1, binned_above=16384, threads=0, reproducible=False, robust=False)
 
 
 def _in_gpu_memory(a):
@@ -242,7 +242,9 @@ def build(vertices, faces, **options):
     vertices: float array (N, 3) (float32 as it is; float64 is rounded to float32).
     faces: integer array (M, 3) of vertex indices; face i is the prim i of the hits.
     options (kdbuild's, same defaults): traversal_cost=1.0, intersection_cost=0.5,
-    empty_bonus=0.2, leaf_size=1, max_depth=-1 (round(8 + 1.3 log2 M)), threads=0 (all cores),
+    empty_bonus=0.2, leaf_size=1, max_depth=-1 (round(8 + 1.3 log2 M)), binned_above=16384
+    (larger nodes choose their plane among bin boundaries; 0: the exact sweep everywhere),
+    threads=0 (all cores),
     reproducible=False (store no build time, so that the bytes do not depend on the run),
     robust=False (also store what exact tracing needs). Also name: the mesh's name in messages.
 

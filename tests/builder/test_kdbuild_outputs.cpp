@@ -113,6 +113,7 @@ TEST_CASE("kdbuild refuses NaN, infinite, zero and negative costs before reading
       {"--empty-bonus nan", "--empty-bonus: must be a number from 0 to 1, got nan"},
       {"--empty-bonus 1.5", "--empty-bonus: must be a number from 0 to 1, got 1.5"},
       {"--max-depth 300", "--max-depth: must be a whole number from -1 to 255, got 300"},
+      {"--binned-above=-1", "--binned-above: must be a whole number from 0 to 4294967295, got -1"},
       {"--threads=-2", "--threads: must be a whole number, 0 or more, got -2"},
   };
   for (const auto& c : cases) {

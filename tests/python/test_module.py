@@ -50,6 +50,17 @@ def test_closest_hits_match_brute_force(teapot):
     np.testing.assert_allclose(r["t"][both], ref[both], rtol=1e-4)
 
 
+def test_binned_top_levels_change_the_tree_not_the_robust_hits(teapot):
+    vertices, faces, _ = teapot
+    o, d = scene_rays(vertices, 2000, seed=11)
+    exact = kdt.build(vertices, faces, binned_above=0, robust=True, reproducible=True)
+    binned = kdt.build(vertices, faces, binned_above=64, robust=True, reproducible=True)
+    assert exact.info()["nodes"] != binned.info()["nodes"]  # another tree...
+    a = exact.trace(o, d, robust=True, device="cpu")
+    b = binned.trace(o, d, robust=True, device="cpu")
+    assert np.array_equal(a["hits"], b["hits"])  # ...with the robust mode's exact answers
+
+
 def test_results_are_views_of_one_record_array(teapot):
     vertices, _, tree = teapot
     o, d = scene_rays(vertices, 100, seed=1)
@@ -147,6 +158,7 @@ def test_bad_meshes_raise(tmp_path, vertices, faces, error, message):
     ({"empty_bonus": 2}, ValueError, "empty"),
     ({"leaf_size": -1}, ValueError, "leaf_size: must be a whole number from 0"),
     ({"max_depth": 1000}, ValueError, "max_depth: must be a whole number from -1 to"),
+    ({"binned_above": -1}, ValueError, "binned_above: must be a whole number from 0"),
     ({"leaf_sise": 2}, TypeError, "unknown option 'leaf_sise'"),
 ])
 def test_bad_options_raise(options, error, message):
