@@ -8,12 +8,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "builder/ply_writer.h"
 #include "builder/triangle_soup.h"
 
 using namespace kdt;
@@ -88,18 +88,10 @@ int main(int argc, char** argv) {
           points.push_back(mix(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]], n - j - k, j, k, n));
     const size_t faces = mesh.triangles.size() * size_t(n) * size_t(n);
     if (faces > builder::kMaxTriangles || points.size() > 0xFFFFFFFFu) throw std::length_error("too many triangles");
-    const std::string out = argv[2], tmp = out + ".part";
-    std::ofstream file(tmp, std::ios::binary);
-    file << "ply\nformat binary_little_endian 1.0\ncomment derived: " << mesh.source << " refined by bench/refine_mesh, N = "
-         << n << "\nelement vertex " << points.size() << "\nproperty float x\nproperty float y\nproperty float z\n"
-         << "element face " << faces << "\nproperty list uchar int vertex_indices\nend_header\n";
-    file.write(reinterpret_cast<const char*>(points.data()), std::streamsize(points.size() * sizeof(Vertex)));
-    std::vector<char> buffer;
-    auto face = [&](uint32_t a, uint32_t b, uint32_t c) {
-      const uint32_t v[3] = {a, b, c};
-      buffer.push_back(3);
-      buffer.insert(buffer.end(), reinterpret_cast<const char*>(v), reinterpret_cast<const char*>(v) + sizeof v);
-    };
+    const std::string out = argv[2];
+    builder::PlyWriter file(out, points, faces,
+                            "derived: " + mesh.source + " refined by bench/refine_mesh, N = " + std::to_string(n));
+    auto face = [&](uint32_t a, uint32_t b, uint32_t c) { file.face(a, b, c); };
     for (size_t f = 0; f < mesh.triangles.size(); ++f) {
       // Rows of the corner-v2 direction: k = 0 .. n-1; in each, "up" triangles (i, j, k),
       // (i-1, j+1, k), (i-1, j, k+1) and "down" ones, all with the face's orientation.
@@ -110,16 +102,10 @@ int main(int argc, char** argv) {
           if (j + 1 < n - k)
             face(r.point(f, i - 1, j + 1, k), r.point(f, i - 2, j + 1, k + 1), r.point(f, i - 1, j, k + 1));
         }
-      if (buffer.size() > (size_t(1) << 24) || f + 1 == mesh.triangles.size()) {
-        file.write(buffer.data(), std::streamsize(buffer.size()));
-        buffer.clear();
-      }
-      if (f % 100000 == 0) std::fprintf(stderr, "\rrefine_mesh: %zu of %zu faces", f, mesh.triangles.size());
+      if (f % 100000 == 0) std::fprintf(stderr, "refine_mesh: %zu of %zu faces\n", f, mesh.triangles.size());
     }
-    file.close();
-    if (!file) throw std::runtime_error(tmp + ": write failed");
-    if (std::rename(tmp.c_str(), out.c_str()) != 0) throw std::runtime_error(out + ": rename failed");
-    std::fprintf(stderr, "\rrefine_mesh: %s: %zu vertices, %zu triangles\n", out.c_str(), points.size(), faces);
+    file.commit();
+    std::fprintf(stderr, "refine_mesh: %s: %zu vertices, %zu triangles\n", out.c_str(), points.size(), faces);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "refine_mesh: %s\n", e.what());
     return 1;

@@ -71,21 +71,4 @@ builder::TriangleSoup slivers_and_giants(size_t splits, Rng& rng) {
   return soup;
 }
 
-void write_ply(const std::string& path, const builder::TriangleSoup& soup, const std::string& comment) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
-  std::fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment %s\nelement vertex %zu\n", comment.c_str(), soup.vertices.size());
-  std::fprintf(f, "property float x\nproperty float y\nproperty float z\nelement face %zu\n", soup.triangles.size());
-  std::fprintf(f, "property list uchar int vertex_indices\nend_header\n");
-  bool ok = true;
-  for (const auto& v : soup.vertices) ok = ok && std::fwrite(v.data(), 4, 3, f) == 3;
-  for (const auto& t : soup.triangles) {
-    const unsigned char three = 3;
-    const int32_t idx[3] = {int32_t(t[0]), int32_t(t[1]), int32_t(t[2])};
-    ok = ok && std::fwrite(&three, 1, 1, f) == 1 && std::fwrite(idx, 4, 3, f) == 3;
-  }
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok) throw std::runtime_error(path + ": write failed");
-}
-
 }  // namespace kdt::referee::hard

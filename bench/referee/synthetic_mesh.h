@@ -7,6 +7,7 @@
 #include <string>
 
 #include "bench/referee/hard_rng.h"
+#include "builder/ply_writer.h"
 #include "builder/triangle_soup.h"
 
 namespace kdt::referee::hard {
@@ -20,7 +21,7 @@ builder::TriangleSoup transformed(const builder::TriangleSoup& soup, double scal
 // on the box the points stay in the faces' axis planes exactly.
 builder::TriangleSoup slivers_and_giants(size_t splits, Rng& rng);
 
-// Binary little-endian PLY: float x, y, z; uchar-int faces (the shared meshes' layout).
-void write_ply(const std::string& path, const builder::TriangleSoup& soup, const std::string& comment);
+// Binary little-endian PLY through a temporary file (builder/ply_writer.h).
+using builder::write_ply;
 
 }  // namespace kdt::referee::hard
