@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
         for (int j = 1; j <= n - 1 - k; ++j)
           points.push_back(mix(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]], n - j - k, j, k, n));
     const size_t faces = mesh.triangles.size() * size_t(n) * size_t(n);
-    if (faces > builder::kMaxTriangles || points.size() > 0xFFFFFFFFu) throw std::length_error("too many triangles");
+    if (faces > builder::kMaxTriangles || points.size() > size_t(INT32_MAX)) throw std::length_error("too many triangles");
     const std::string out = argv[2];
     builder::PlyWriter file(out, points, faces,
                             "derived: " + mesh.source + " refined by bench/refine_mesh, N = " + std::to_string(n));

@@ -89,7 +89,9 @@ Plane cheapest_boundary(const BinnedWork& w, const Histogram& h, const CostModel
 }
 
 // The sweep's rule on the clipped bounds (builder/sweep_build.cpp, split_node): ends at or before
-// the plane left, starts at or after it right, flat in it left, across it both.
+// the plane left, starts at or after it right, across it both. A triangle flat in the plane goes
+// left: the binned levels' own choice (the sweep takes the cheaper side; the bin counts above
+// count it on the right, one of the estimate's boundary errors).
 Side side_of(const Box3f& b, int k, float p) {
   if (b.lo[k] == b.hi[k]) return b.lo[k] <= p ? kLeft : kRight;
   if (b.hi[k] <= p) return kLeft;
@@ -151,7 +153,8 @@ void build_binned(const MeshTriangles& tris, const SweepParams& params, BinnedWo
                   TmpNode& out, const ExactSubtree& exact) {
   const uint32_t n = uint32_t(w.ids.size());
   Plane best;
-  if (n > params.binned_above && depth < params.max_depth) best = cheapest_boundary(w, count_bins(w), params.cost);
+  if (n > params.binned_above && n > params.max_leaf_size && depth < params.max_depth)
+    best = cheapest_boundary(w, count_bins(w), params.cost);
   if (best.axis < 0 || !(best.cost < params.cost.leaf(n))) return exact(w, depth, weight, out);
 
   BinnedWork left, right;

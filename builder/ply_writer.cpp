@@ -1,6 +1,7 @@
 #include "builder/ply_writer.h"
 
 #include <bit>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -19,7 +20,7 @@ PlyWriter::PlyWriter(const std::string& path, std::span<const Vec3f> vertices, u
                      const std::string& comment)
     : path_(path), faces_expected_(face_count) {
   if (comment.find('\n') != std::string::npos) throw std::invalid_argument(path + ": a PLY comment is one line");
-  if (vertices.size() > UINT32_MAX) throw std::length_error(path + ": more vertices than PLY's int indices hold");
+  if (vertices.size() > size_t(INT32_MAX)) throw std::length_error(path + ": more vertices than PLY's int indices hold");
   try {
     file_ = std::make_unique<format::OutputFile>(path, "mesh");
     const std::string header = "ply\nformat binary_little_endian 1.0\ncomment " + comment + "\nelement vertex " +

@@ -183,6 +183,8 @@ void write_tree(const std::string& path, const TreeData& data, const TriangleSou
   if (!data.triangles.empty() || !source)
     throw FormatError(path + ": refusing to write: a tree written from a record source holds no records of its own");
   detail::CheckLog log(path + ": refusing to write an invalid tree", /*strict=*/true);
+  // The scene's triangle count is the source's record count by definition here, so the check of
+  // the one against the other passes; every other check sees the true count.
   TreeView view = view_of(data);
   view.records_made_apart = data.scene.triangle_count;
   detail::check_tree(view, log);

@@ -76,6 +76,7 @@ PYBIND11_MODULE(_kdt, m) {
   m.doc() = "kdt's C++ library; use the kdt package, which checks the arguments";
   m.attr("__version__") = version();
   m.attr("NO_HIT") = kNoHit;
+  m.attr("DEFAULT_BINNED_ABOVE") = kdt::builder::kDefaultBinnedAbove;
 #if defined(KDT_HAVE_CUDA)
   m.attr("HAVE_CUDA") = true;
 #else

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     doing = "writing " + out_path;
     phases.insert(phases.end(), report.phases.begin(), report.phases.end());
     clock.start("write");
-    kdt::format::write_tree(out_path, tree, kdt::builder::record_source(soup, tree));
+    kdt::format::write_tree(out_path, tree, kdt::builder::record_source(soup, tree, options.threads));
     clock.stop();
     if (report.tiny_features > 0)
       std::fprintf(stderr,

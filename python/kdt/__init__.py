@@ -27,7 +27,8 @@ __all__ = ["build", "open", "load_mesh", "Tree", "GpuArray", "NO_HIT", "HAVE_CUD
            "Error", "InputError", "FormatError", "FileError", "GpuError"]
 
 _BUILD_DEFAULTS = dict(traversal_cost=1.0, intersection_cost=0.5, empty_bonus=0.2, leaf_size=1,
-                       max_depth=-1, binned_above=16384, threads=0, reproducible=False, robust=False)
+                       max_depth=-1, binned_above=_kdt.DEFAULT_BINNED_ABOVE, threads=0, reproducible=False,
+                       robust=False)
 
 
 def _in_gpu_memory(a):

@@ -54,6 +54,20 @@ TEST_CASE("binned top levels: the same file with 1 and 2 threads", "[builder][bi
   const kdt::builder::TriangleSoup grid = kdt::test::architectural_grid(6);
   const bool same = file_of(build(grid, 64, 1)) == file_of(build(grid, 64, 2));
   CHECK(same);
+  // Nodes larger than the binned levels' parallel grain (16,384): their histograms are counted by
+  // both threads and summed.
+  const kdt::builder::TriangleSoup many = kdt::test::random_triangles(40000, 3, 0.02f);
+  const bool same_large = file_of(build(many, 1024, 1)) == file_of(build(many, 1024, 2));
+  CHECK(same_large);
+}
+
+TEST_CASE("binned top levels: the leaf size holds", "[builder][binned]") {
+  const kdt::builder::TriangleSoup soup = kdt::test::load_sample("teapot.ply");
+  kdt::builder::BuildOptions options;
+  options.binned_above = 64;
+  options.max_leaf_size = uint32_t(soup.triangles.size());  // no node may be split
+  const kdt::format::TreeData tree = kdt::builder::build_tree(soup, options);
+  CHECK(tree.nodes.size() == 1);
 }
 
 TEST_CASE("binned top levels: a mesh at the threshold is swept exactly", "[builder][binned]") {
