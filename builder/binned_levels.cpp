@@ -69,6 +69,7 @@ Plane cheapest_boundary(const BinnedWork& w, const Histogram& h, const CostModel
   const uint32_t n = uint32_t(w.ids.size());
   for (int k = 0; k < 3; ++k) {
     if (!(dims[k] > 0)) continue;
+    const SplitAreas areas(dims, k);
     uint32_t n_left = 0, n_right = n;
     float previous = box.lo[k];
     for (int j = 1; j < kBins; ++j) {
@@ -77,11 +78,8 @@ Plane cheapest_boundary(const BinnedWork& w, const Histogram& h, const CostModel
       const float p = float(double(box.lo[k]) + dims[k] * j / kBins);
       if (!(p > previous && p < box.hi[k])) continue;
       previous = p;
-      double dl[3] = {dims[0], dims[1], dims[2]}, dr[3] = {dims[0], dims[1], dims[2]};
-      dl[k] = double(p) - double(box.lo[k]);
-      dr[k] = double(box.hi[k]) - double(p);
-      const double c = cost.split(half_area(dl[0], dl[1], dl[2]) / area, half_area(dr[0], dr[1], dr[2]) / area,
-                                  n_left, n_right);
+      const double c = cost.split(areas.fraction(double(p) - double(box.lo[k])),
+                                  areas.fraction(double(box.hi[k]) - double(p)), n_left, n_right);
       if (c < best.cost) best = {c, k, p};
     }
   }

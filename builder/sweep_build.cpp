@@ -15,6 +15,7 @@
 
 #include "builder/binned_levels.h"
 #include "builder/compact_subtree.h"
+#include "builder/event_sweep.h"
 #include "builder/events.h"
 
 namespace kdt::builder {
@@ -26,7 +27,7 @@ constexpr size_t kParallelSubtree = 1024;
 constexpr size_t kParallelAxes = 32768;
 constexpr size_t kParallelClip = 4096;
 
-enum Side : uint8_t { kBoth = 0, kLeft = 1, kRight = 2 };
+constexpr uint8_t kBoth = 0, kLeft = 1, kRight = 2;  // where a triangle goes at a split
 
 using EventList = std::vector<uint64_t>;
 
@@ -34,13 +35,6 @@ struct NodeWork {
   Box3f box;
   std::vector<uint32_t> ids;      // triangles of the node (indices into tris), ascending
   EventList ev[3];                // sorted events per axis, local indices into ids
-};
-
-struct Split {
-  double cost = std::numeric_limits<double>::infinity();
-  int axis = -1;
-  float pos = 0;
-  bool planar_left = true;
 };
 
 class Builder {
@@ -51,6 +45,7 @@ class Builder {
   // Builds the subtree of W into OUT.
   void build(NodeWork& w, int depth, double weight, TmpNode& out) {
     const uint32_t n = uint32_t(w.ids.size());
+    if (n <= kSmallNode) return build_small(small_of(w), depth, weight, out);
     Split best;
     if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
     if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) return make_leaf(w, weight, out);
@@ -70,6 +65,112 @@ class Builder {
   }
 
  private:
+  // Nodes of at most kSmallNode references are split as split_node splits them, with every
+  // array on the stack. Most nodes are small, and there the lists' allocations outweighed the
+  // node's own work.
+  static constexpr uint32_t kSmallNode = 32;
+
+  struct SmallNode {
+    Box3f box;
+    uint32_t n = 0;
+    std::array<uint32_t, kSmallNode> ids;  // ascending
+    uint32_t events[3] = {0, 0, 0};
+    std::array<std::array<uint64_t, 2 * kSmallNode>, 3> ev;  // sorted, as NodeWork::ev
+  };
+
+  static SmallNode small_of(NodeWork& w) {
+    SmallNode node;
+    node.box = w.box;
+    node.n = uint32_t(w.ids.size());
+    std::copy(w.ids.begin(), w.ids.end(), node.ids.begin());
+    for (int k = 0; k < 3; ++k) {
+      node.events[k] = uint32_t(w.ev[k].size());
+      std::copy(w.ev[k].begin(), w.ev[k].end(), node.ev[k].begin());
+    }
+    std::vector<uint32_t>().swap(w.ids);
+    for (auto& e : w.ev) EventList().swap(e);
+    return node;
+  }
+
+  void build_small(const SmallNode& w, int depth, double weight, TmpNode& out) {
+    Split best;
+    if (w.n > params_.max_leaf_size && depth < params_.max_depth && half_area(w.box) > 0)
+      for (int k = 0; k < 3; ++k)  // one running best: ties go to the lower axis
+        sweep_events(w.box, k, w.ev[k].data(), w.events[k], w.n, params_.cost, best);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) {
+      out.ref_count = w.n;
+      if (w.n > 0) {
+        out.refs = std::make_unique_for_overwrite<uint32_t[]>(w.n);
+        std::copy(w.ids.begin(), w.ids.begin() + w.n, out.refs.get());
+      }
+      return report(weight);
+    }
+
+    const int k = best.axis;
+    const float p = best.pos;
+    SmallNode left, right;
+    left.box = right.box = w.box;
+    left.box.hi[k] = p;
+    right.box.lo[k] = p;
+    uint8_t side[kSmallNode];
+    std::fill(side, side + w.n, kBoth);
+    classify(w.ev[k].data(), w.events[k], best, side);
+    // Straddlers clipped to each side, kept where they reach off the plane; child indices.
+    Box3f clipped[kSmallNode][2];
+    uint32_t index[kSmallNode][2];
+    for (uint32_t l = 0; l < w.n; ++l) {
+      if (side[l] == kBoth) {
+        const Triangle t = tris_[w.ids[l]];
+        uint8_t bits = 4;  // a straddler: events of its own
+        if (clip_bounds(t[0], t[1], t[2], left.box, clipped[l][0]) && clipped[l][0].lo[k] < p) bits |= 1;
+        if (clip_bounds(t[0], t[1], t[2], right.box, clipped[l][1]) && clipped[l][1].hi[k] > p) bits |= 2;
+        side[l] = bits;
+      }
+      index[l][0] = left.n, index[l][1] = right.n;
+      if (side[l] & 1) left.ids[left.n++] = w.ids[l];
+      if (side[l] & 2) right.ids[right.n++] = w.ids[l];
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+      uint64_t fresh[2][2 * kSmallNode];
+      uint32_t fresh_n[2] = {0, 0};
+      for (uint32_t l = 0; l < w.n; ++l) {
+        if (!(side[l] & 4)) continue;
+        for (int c = 0; c < 2; ++c) {
+          if (!(side[l] & (1 << c))) continue;
+          const Box3f& b = clipped[l][c];
+          if (b.lo[axis] == b.hi[axis]) {
+            fresh[c][fresh_n[c]++] = make_event(b.lo[axis], EventType::kPlanar, index[l][c]);
+          } else {
+            fresh[c][fresh_n[c]++] = make_event(b.lo[axis], EventType::kStart, index[l][c]);
+            fresh[c][fresh_n[c]++] = make_event(b.hi[axis], EventType::kEnd, index[l][c]);
+          }
+        }
+      }
+      // The carried events in order, renumbered, merged with the sorted fresh ones.
+      SmallNode* child[2] = {&left, &right};
+      for (int c = 0; c < 2; ++c) {
+        std::sort(fresh[c], fresh[c] + fresh_n[c]);
+        uint64_t* o = child[c]->ev[axis].data();
+        const uint8_t mine = uint8_t(c + 1);
+        uint32_t f = 0, m = 0;
+        for (uint32_t i = 0; i < w.events[axis]; ++i) {
+          const uint64_t e = w.ev[axis][i];
+          const uint32_t l = event_local(e);
+          if (side[l] != mine) continue;
+          const uint64_t renumbered = with_local(e, index[l][c]);
+          while (f < fresh_n[c] && fresh[c][f] < renumbered) o[m++] = fresh[c][f++];
+          o[m++] = renumbered;
+        }
+        while (f < fresh_n[c]) o[m++] = fresh[c][f++];
+        child[c]->events[axis] = m;
+      }
+    }
+    TmpNode* kids = make_inner(out, k, p);
+    const double wl = share_below(weight, left.n, right.n);
+    build_small(left, depth + 1, wl, kids[0]);
+    build_small(right, depth + 1, weight - wl, kids[1]);
+  }
+
   void make_leaf(NodeWork& w, double weight, TmpNode& leaf) {
     leaf.ref_count = uint32_t(w.ids.size());
     if (leaf.ref_count > 0) {
@@ -108,72 +209,53 @@ class Builder {
     return best;
   }
 
-  // Wald & Havran's sweep over the events of one axis. At each candidate position p:
-  // N_L = triangles with lower bound < p, N_R = upper bound > p, N_P = flat at p (planar).
-  // Planes on the node boundary are not candidates (they would not divide the node).
   void sweep(const NodeWork& w, int k, Split& best) const {
-    const Box3f& box = w.box;
-    if (!(box.lo[k] < box.hi[k])) return;
-    const double dims[3] = {double(box.hi[0]) - double(box.lo[0]),
-                            double(box.hi[1]) - double(box.lo[1]),
-                            double(box.hi[2]) - double(box.lo[2])};
-    const double area = half_area(dims[0], dims[1], dims[2]);
-    const uint32_t lo_bits = order_bits(box.lo[k]), hi_bits = order_bits(box.hi[k]);
-    const EventList& ev = w.ev[k];
-    uint32_t n_left = 0, n_right = uint32_t(w.ids.size());
-    const size_t m = ev.size();
-    size_t i = 0;
-    while (i < m) {
-      const uint32_t pos_bits = event_pos_bits(ev[i]);
-      uint32_t ends = 0, planars = 0, starts = 0;
-      while (i < m && event_pos_bits(ev[i]) == pos_bits && event_type(ev[i]) == EventType::kEnd) ++ends, ++i;
-      while (i < m && event_pos_bits(ev[i]) == pos_bits && event_type(ev[i]) == EventType::kPlanar) ++planars, ++i;
-      while (i < m && event_pos_bits(ev[i]) == pos_bits && event_type(ev[i]) == EventType::kStart) ++starts, ++i;
-      n_right -= planars + ends;
-      if (pos_bits > lo_bits && pos_bits < hi_bits) {
-        const float p = from_order_bits(pos_bits);
-        double dl[3] = {dims[0], dims[1], dims[2]}, dr[3] = {dims[0], dims[1], dims[2]};
-        dl[k] = double(p) - double(box.lo[k]);
-        dr[k] = double(box.hi[k]) - double(p);
-        const double p_left = half_area(dl[0], dl[1], dl[2]) / area;
-        const double p_right = half_area(dr[0], dr[1], dr[2]) / area;
-        const double planar_left = params_.cost.split(p_left, p_right, n_left + planars, n_right);
-        const double planar_right = params_.cost.split(p_left, p_right, n_left, n_right + planars);
-        const bool left = planar_left <= planar_right;
-        const double cost = left ? planar_left : planar_right;
-        if (cost < best.cost) best = {cost, k, p, left};
-      }
-      n_left += starts + planars;
+    sweep_events(w.box, k, w.ev[k].data(), w.ev[k].size(), uint32_t(w.ids.size()), params_.cost, best);
+  }
+
+  // Classifies by the clipped bounds [lo, hi] on the split's axis (its M events EV; SIDE starts
+  // kBoth), exactly as the sweep counted (Wald & Havran): hi <= p (ends at or before the plane)
+  // left only, lo >= p (starts at or after it) right only, lo = hi = p (flat in the plane) the
+  // side the sweep chose, lo < p < hi both. A triangle that only touches the plane from one side
+  // stays on that side: rays crossing the plane visit both cells with closed intervals and find
+  // it there. Written without branches on the event's type, which follows no pattern.
+  static void classify(const uint64_t* ev, size_t m, const Split& s, uint8_t* side) {
+    const uint32_t p_bits = order_bits(s.pos);
+    const uint8_t planar_at_plane = s.planar_left ? kLeft : kRight;
+    for (size_t i = 0; i < m; ++i) {
+      const uint32_t l = event_local(ev[i]), pb = event_pos_bits(ev[i]);
+      const EventType type = event_type(ev[i]);
+      const uint8_t planar_side = pb < p_bits ? kLeft : pb > p_bits ? kRight : planar_at_plane;
+      const uint8_t end_side = pb <= p_bits ? kLeft : side[l];
+      const uint8_t start_side = pb >= p_bits ? kRight : side[l];
+      side[l] = type == EventType::kEnd ? end_side : type == EventType::kStart ? start_side : planar_side;
     }
+  }
+
+  // The working arrays of one split. Nodes below kParallelClip split with no parallel loop
+  // inside, so their thread's arrays can be reused from node to node (a thread that waited in a
+  // parallel loop could run another node's split in the middle of its own).
+  struct SplitScratch {
+    std::vector<uint8_t> side;
+    std::vector<uint32_t> straddlers, index[2];
+    std::vector<Box3f> bounds[2];
+    std::vector<uint8_t> in_child;
+    EventList fresh[2];
+  };
+  static SplitScratch& thread_scratch() {
+    thread_local SplitScratch scratch;
+    return scratch;
   }
 
   void split_node(NodeWork& w, const Split& s, NodeWork& left, NodeWork& right) {
     const uint32_t n = uint32_t(w.ids.size());
+    SplitScratch own;
+    SplitScratch& scratch = n < kParallelClip ? thread_scratch() : own;
     const int k = s.axis;
-    const uint32_t p_bits = order_bits(s.pos);
 
-    // Classify by the clipped bounds [lo, hi] on axis k, exactly as the sweep counted (Wald &
-    // Havran): hi <= p (ends at or before the plane) left only, lo >= p (starts at or after it)
-    // right only, lo = hi = p (flat in the plane) the side the sweep chose, lo < p < hi both.
-    // A triangle that only touches the plane from one side stays on that side: rays crossing
-    // the plane visit both cells with closed intervals and find it there.
-    std::vector<uint8_t> side(n, kBoth);
-    for (uint64_t e : w.ev[k]) {
-      const uint32_t l = event_local(e), pb = event_pos_bits(e);
-      switch (event_type(e)) {
-        case EventType::kEnd:
-          if (pb <= p_bits) side[l] = kLeft;
-          break;
-        case EventType::kStart:
-          if (pb >= p_bits) side[l] = kRight;
-          break;
-        case EventType::kPlanar:
-          if (pb < p_bits) side[l] = kLeft;
-          else if (pb > p_bits) side[l] = kRight;
-          else side[l] = s.planar_left ? kLeft : kRight;
-          break;
-      }
-    }
+    std::vector<uint8_t>& side = scratch.side;
+    side.assign(n, kBoth);
+    classify(w.ev[k].data(), w.ev[k].size(), s, side.data());
 
     left.box = right.box = w.box;
     left.box.hi[k] = s.pos;
@@ -183,12 +265,15 @@ class Builder {
     // (clip_bounds gives the exact float floor and ceiling, so lo < p < hi holds exactly), so
     // each side keeps a piece that reaches off the plane; a side whose piece came out empty or
     // flat in the plane would need no reference and is dropped, as Wald & Havran do.
-    std::vector<uint32_t> straddlers;
+    std::vector<uint32_t>& straddlers = scratch.straddlers;
+    straddlers.clear();
     for (uint32_t l = 0; l < n; ++l)
       if (side[l] == kBoth) straddlers.push_back(l);
     const size_t ns = straddlers.size();
-    std::vector<Box3f> left_bounds(ns), right_bounds(ns);
-    std::vector<uint8_t> in_child(ns);  // bit 0: left, bit 1: right
+    std::vector<Box3f>& left_bounds = scratch.bounds[0];
+    std::vector<Box3f>& right_bounds = scratch.bounds[1];
+    std::vector<uint8_t>& in_child = scratch.in_child;  // bit 0: left, bit 1: right
+    left_bounds.resize(ns), right_bounds.resize(ns), in_child.resize(ns);
     const auto clip_range = [&](size_t begin, size_t end) {
       for (size_t j = begin; j < end; ++j) {
         const Triangle t = tris_[w.ids[straddlers[j]]];
@@ -206,23 +291,29 @@ class Builder {
     else
       clip_range(0, ns);
 
-    // Child indices, in the parent's order (so the carried-over events stay sorted).
+    // Child indices, in the parent's order (so the carried-over events stay sorted). A
+    // triangle's side becomes the children it goes to: bit 0 left, bit 1 right.
     constexpr uint32_t kNone = ~0u;
-    std::vector<uint32_t> left_index(n, kNone), right_index(n, kNone);
+    std::vector<uint32_t>& left_index = scratch.index[0];
+    std::vector<uint32_t>& right_index = scratch.index[1];
+    left_index.resize(n), right_index.resize(n);
+    uint32_t to_child[2] = {0, 0};
     for (uint32_t l = 0, j = 0; l < n; ++l) {
-      bool to_left = side[l] == kLeft, to_right = side[l] == kRight;
-      if (side[l] == kBoth) {
-        to_left = in_child[j] & 1;
-        to_right = in_child[j] & 2;
-        ++j;
-      }
-      if (to_left) left_index[l] = uint32_t(left.ids.size()), left.ids.push_back(w.ids[l]);
-      if (to_right) right_index[l] = uint32_t(right.ids.size()), right.ids.push_back(w.ids[l]);
+      if (side[l] == kBoth) side[l] = in_child[j++] | 4;  // 4: a straddler, events of its own
+      const bool to_left = side[l] & 1, to_right = side[l] & 2;
+      left_index[l] = to_left ? to_child[0]++ : kNone;
+      right_index[l] = to_right ? to_child[1]++ : kNone;
+    }
+    left.ids.resize(to_child[0]);
+    right.ids.resize(to_child[1]);
+    for (uint32_t l = 0; l < n; ++l) {
+      if (left_index[l] != kNone) left.ids[left_index[l]] = w.ids[l];
+      if (right_index[l] != kNone) right.ids[right_index[l]] = w.ids[l];
     }
 
-    const auto events_of_axis = [&](int axis) {
+    const auto events_of_axis = [&](int axis, EventList (&fresh)[2]) {
       // New events of the clipped straddlers, sorted.
-      EventList fresh[2];
+      fresh[0].clear(), fresh[1].clear();
       for (size_t j = 0; j < ns; ++j) {
         const uint32_t l = straddlers[j];
         if (in_child[j] & 1) add_events(left_bounds[j], axis, left_index[l], fresh[0]);
@@ -231,33 +322,40 @@ class Builder {
       for (auto& f : fresh) std::sort(f.begin(), f.end());
       // Each child's list is allocated once: the carried-over events of one-sided triangles
       // (in order, renumbered) are written to its tail, then merged forward with the fresh ones
-      // (the write position never passes the read position).
-      size_t kept[2] = {0, 0};
-      for (uint64_t e : w.ev[axis]) {
-        const uint8_t sd = side[event_local(e)];
-        if (sd != kBoth) ++kept[sd - 1];
-      }
+      // (the write position never passes the read position). Every event is written to both
+      // lists and kept where it belongs: one spare slot at each end takes the last write.
+      uint32_t kept[8] = {};
+      for (uint64_t e : w.ev[axis]) ++kept[side[event_local(e)]];
       EventList* out[2] = {&left.ev[axis], &right.ev[axis]};
       size_t fill[2] = {fresh[0].size(), fresh[1].size()};
-      for (int c = 0; c < 2; ++c) out[c]->resize(fresh[c].size() + kept[c]);
+      out[0]->resize(fill[0] + kept[kLeft] + 1);
+      out[1]->resize(fill[1] + kept[kRight] + 1);
+      uint64_t* o0 = out[0]->data();
+      uint64_t* o1 = out[1]->data();
       for (uint64_t e : w.ev[axis]) {
         const uint32_t l = event_local(e);
-        if (side[l] == kLeft) (*out[0])[fill[0]++] = with_local(e, left_index[l]);
-        else if (side[l] == kRight) (*out[1])[fill[1]++] = with_local(e, right_index[l]);
+        const uint8_t sd = side[l];
+        o0[fill[0]] = with_local(e, left_index[l]);
+        fill[0] += sd == kLeft;
+        o1[fill[1]] = with_local(e, right_index[l]);
+        fill[1] += sd == kRight;
       }
       EventList().swap(w.ev[axis]);
       for (int c = 0; c < 2; ++c) {
         EventList& o = *out[c];
+        o.pop_back();
         const EventList& f = fresh[c];
         size_t i = f.size(), j = 0, wpos = 0;
         while (j < f.size()) o[wpos++] = (i < o.size() && o[i] < f[j]) ? o[i++] : f[j++];
       }
     };
-    if (n >= kParallelAxes)
-      tbb::parallel_invoke([&] { events_of_axis(0); }, [&] { events_of_axis(1); },
-                           [&] { events_of_axis(2); });
-    else
-      for (int axis = 0; axis < 3; ++axis) events_of_axis(axis);
+    if (n >= kParallelAxes) {
+      EventList fresh[3][2];
+      tbb::parallel_invoke([&] { events_of_axis(0, fresh[0]); }, [&] { events_of_axis(1, fresh[1]); },
+                           [&] { events_of_axis(2, fresh[2]); });
+    } else {
+      for (int axis = 0; axis < 3; ++axis) events_of_axis(axis, scratch.fresh);
+    }
     std::vector<uint32_t>().swap(w.ids);
   }
 

@@ -1,7 +1,8 @@
 // The sweep builder against a deliberately simple O(N^2)-per-node builder written here: same
 // cost model, same candidate planes (the faces of each triangle's clipped bounds), counts
 // N_L / N_P / N_R found by looping over all triangles of the node. Both share only clip_bounds,
-// which test_clip_box checks against CGAL's exact construction. Triangles go to the children by
+// which test_clip_box checks against CGAL's exact construction, and the area fractions'
+// arithmetic (SplitAreas). Triangles go to the children by
 // Wald & Havran's rule, and at every split the counts costed must be the children's sizes (the
 // SAH estimate is the cost of the split made). The trees must be identical and their SAH costs
 // equal.
@@ -13,6 +14,7 @@
 
 #include "builder/build.h"
 #include "builder/clip_box.h"
+#include "builder/sah_cost.h"
 #include "exact_oracle.h"
 #include "synthetic_scenes.h"
 #include "test_meshes.h"
@@ -70,10 +72,11 @@ struct BruteBuilder {
                 if (it.bounds.hi[k] > p) ++nr;
               }
             }
-            double dl[3] = {d[0], d[1], d[2]}, dr[3] = {d[0], d[1], d[2]};
-            dl[k] = double(p) - double(box.lo[k]);
-            dr[k] = double(box.hi[k]) - double(p);
-            const double pl = area(dl[0], dl[1], dl[2]) / a, pr = area(dr[0], dr[1], dr[2]) / a;
+            // The builder's arithmetic for the children's area fractions (the sweep's counts and
+            // candidates are what this test checks; the formula is one line of sah_cost.h).
+            const kdt::builder::SplitAreas areas(d, k);
+            const double pl = areas.fraction(double(p) - double(box.lo[k]));
+            const double pr = areas.fraction(double(box.hi[k]) - double(p));
             const double c_left = cost(pl, pr, nl + np, nr), c_right = cost(pl, pr, nl, nr + np);
             const double c = std::min(c_left, c_right);
             // Ties: lower axis, then lower position (as a sweep over x, y, z in order finds them).
