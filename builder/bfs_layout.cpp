@@ -62,6 +62,18 @@ void count(const TmpNode& n, uint32_t depth, LevelCounts& c, LayoutResult& out) 
   count(n.children[1], depth + 1, c, out);
 }
 
+template <class T>
+void move_out(const T* from, size_t n, std::vector<T>& to) {
+  constexpr size_t kRun = (size_t(1) << 24) / sizeof(T);  // 16 MiB
+  to.clear();
+  to.reserve(n);
+  for (size_t i = 0; i < n; i += kRun) {
+    const size_t end = std::min(n, i + kRun);
+    to.insert(to.end(), from + i, from + end);
+    give_back_pages(from + i, (end - i) * sizeof(T));
+  }
+}
+
 class Placer {
  public:
   Placer(const LevelCounts& c, LayoutResult& out) : out_(out) {
@@ -82,11 +94,12 @@ class Placer {
     refs_ = std::make_unique_for_overwrite<uint32_t[]>(refs);
   }
 
-  // The arrays into OUT (after place()): their copies are made once the tree is gone.
+  // The arrays into OUT (after place()): their copies are made once the tree is gone, a run at a
+  // time, each run's pages handed back once copied, so that an array is never held twice.
   void finish() {
-    out_.nodes.assign(nodes_.get(), nodes_.get() + node_count_);
+    move_out(nodes_.get(), node_count_, out_.nodes);
     nodes_.reset();
-    out_.leaf_refs.assign(refs_.get(), refs_.get() + ref_count_);
+    move_out(refs_.get(), ref_count_, out_.leaf_refs);
     refs_.reset();
   }
 

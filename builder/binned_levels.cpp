@@ -11,62 +11,46 @@
 namespace kdt::builder {
 namespace {
 
-constexpr int kBins = 1024;
 constexpr size_t kGrain = size_t(1) << 14;
 
-enum Side : uint8_t { kBoth = 0, kLeft = 1, kRight = 2 };
-
-// Per axis, how many references have their lower (upper) bound in each bin.
-struct Histogram {
-  std::array<std::array<uint32_t, kBins>, 3> lo{}, hi{};
-};
-
-struct Plane {
-  double cost = std::numeric_limits<double>::infinity();
-  int axis = -1;
-  float pos = 0;
-};
-
-int bin_of(float x, double lo, double scale) {
-  const double b = (double(x) - lo) * scale;
-  return b <= 0 ? 0 : b >= kBins - 1 ? kBins - 1 : int(b);
+// Integer counts: the sum is the same in any order, so the plane never depends on the threads.
+BinCounts count_bins(const BinnedWork& w) {
+  const BinFrame frame(w.box);
+  tbb::enumerable_thread_specific<BinCounts> parts;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, w.bounds.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
+    BinCounts& h = parts.local();
+    for (size_t i = r.begin(); i < r.end(); ++i) h.add(frame, w.bounds[i]);
+  });
+  BinCounts sum;
+  for (const BinCounts& h : parts) sum.add(h);
+  return sum;
 }
 
-// Integer counts: the sum is the same in any order, so the plane never depends on the threads.
-Histogram count_bins(const BinnedWork& w) {
-  double lo[3], scale[3];
+}  // namespace
+
+BinFrame::BinFrame(const Box3f& box) {
   for (int k = 0; k < 3; ++k) {
-    lo[k] = w.box.lo[k];
-    const double extent = double(w.box.hi[k]) - lo[k];
+    lo[k] = box.lo[k];
+    const double extent = double(box.hi[k]) - lo[k];
     scale[k] = extent > 0 ? kBins / extent : 0;
   }
-  tbb::enumerable_thread_specific<Histogram> parts;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, w.bounds.size(), kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    Histogram& h = parts.local();
-    for (size_t i = r.begin(); i < r.end(); ++i)
-      for (int k = 0; k < 3; ++k) {
-        ++h.lo[k][bin_of(w.bounds[i].lo[k], lo[k], scale[k])];
-        ++h.hi[k][bin_of(w.bounds[i].hi[k], lo[k], scale[k])];
-      }
-  });
-  Histogram sum;
-  for (const Histogram& h : parts)
-    for (int k = 0; k < 3; ++k)
-      for (int b = 0; b < kBins; ++b) sum.lo[k][b] += h.lo[k][b], sum.hi[k][b] += h.hi[k][b];
-  return sum;
+}
+
+void BinCounts::add(const BinCounts& other) {
+  count += other.count;
+  for (int k = 0; k < 3; ++k)
+    for (int b = 0; b < kBins; ++b) lo[k][b] += other.lo[k][b], hi[k][b] += other.hi[k][b];
 }
 
 // The cheapest bin boundary: N_L = references whose lower bound lies in a bin below it, N_R =
 // upper bound in a bin above it (a reference that touches the boundary may count on the wrong
 // side: the plane's choice is estimated, its classification below is exact).
-Plane cheapest_boundary(const BinnedWork& w, const Histogram& h, const CostModel& cost) {
-  const Box3f& box = w.box;
+BinnedPlane cheapest_boundary(const Box3f& box, uint32_t n, const BinCounts& h, const CostModel& cost) {
   const double dims[3] = {double(box.hi[0]) - double(box.lo[0]), double(box.hi[1]) - double(box.lo[1]),
                           double(box.hi[2]) - double(box.lo[2])};
   const double area = half_area(dims[0], dims[1], dims[2]);
-  Plane best;
+  BinnedPlane best;
   if (!(area > 0)) return best;
-  const uint32_t n = uint32_t(w.ids.size());
   for (int k = 0; k < 3; ++k) {
     if (!(dims[k] > 0)) continue;
     const SplitAreas areas(dims, k);
@@ -90,14 +74,16 @@ Plane cheapest_boundary(const BinnedWork& w, const Histogram& h, const CostModel
 // the plane left, starts at or after it right, across it both. A triangle flat in the plane goes
 // left: the binned levels' own choice (the sweep takes the cheaper side; the bin counts above
 // count it on the right, one of the estimate's boundary errors).
-Side side_of(const Box3f& b, int k, float p) {
-  if (b.lo[k] == b.hi[k]) return b.lo[k] <= p ? kLeft : kRight;
-  if (b.hi[k] <= p) return kLeft;
-  if (b.lo[k] >= p) return kRight;
-  return kBoth;
+BinnedSide side_of(const Box3f& b, int k, float p) {
+  if (b.lo[k] == b.hi[k]) return b.lo[k] <= p ? kBelow : kAbove;
+  if (b.hi[k] <= p) return kBelow;
+  if (b.lo[k] >= p) return kAbove;
+  return kStraddles;
 }
 
-void split(const MeshTriangles& tris, BinnedWork& w, const Plane& s, BinnedWork& left, BinnedWork& right) {
+namespace {
+
+void split(const MeshTriangles& tris, BinnedWork& w, const BinnedPlane& s, BinnedWork& left, BinnedWork& right) {
   const size_t n = w.ids.size();
   const int k = s.axis;
   left.box = right.box = w.box;
@@ -111,7 +97,7 @@ void split(const MeshTriangles& tris, BinnedWork& w, const Plane& s, BinnedWork&
   // keeps them): bit 0 left, bit 1 right.
   std::vector<uint32_t> straddlers;
   for (size_t i = 0; i < n; ++i)
-    if (side[i] == kBoth) straddlers.push_back(uint32_t(i));
+    if (side[i] == kStraddles) straddlers.push_back(uint32_t(i));
   const size_t ns = straddlers.size();
   std::vector<Box3f> clipped_left(ns), clipped_right(ns);
   std::vector<uint8_t> in_child(ns);
@@ -126,14 +112,14 @@ void split(const MeshTriangles& tris, BinnedWork& w, const Plane& s, BinnedWork&
   });
   size_t count[2] = {0, 0};
   for (size_t i = 0, j = 0; i < n; ++i) {
-    const uint8_t bits = side[i] == kBoth ? in_child[j++] : side[i];
+    const uint8_t bits = side[i] == kStraddles ? in_child[j++] : side[i];
     count[0] += bits & 1, count[1] += (bits >> 1) & 1;
   }
   left.ids.reserve(count[0]), left.bounds.reserve(count[0]);
   right.ids.reserve(count[1]), right.bounds.reserve(count[1]);
   for (size_t i = 0, j = 0; i < n; ++i) {
-    if (side[i] != kBoth) {
-      BinnedWork& c = side[i] == kLeft ? left : right;
+    if (side[i] != kStraddles) {
+      BinnedWork& c = side[i] == kBelow ? left : right;
       c.ids.push_back(w.ids[i]), c.bounds.push_back(w.bounds[i]);
       continue;
     }
@@ -150,20 +136,22 @@ void split(const MeshTriangles& tris, BinnedWork& w, const Plane& s, BinnedWork&
 void build_binned(const MeshTriangles& tris, const SweepParams& params, BinnedWork& w, int depth, double weight,
                   TmpNode& out, const ExactSubtree& exact) {
   const uint32_t n = uint32_t(w.ids.size());
-  Plane best;
-  if (n > params.binned_above && n > params.max_leaf_size && depth < params.max_depth)
-    best = cheapest_boundary(w, count_bins(w), params.cost);
-  if (best.axis < 0 || !(best.cost < params.cost.leaf(n))) return exact(w, depth, weight, out);
+  BinnedPlane best;
+  if (binned_split_tried(n, depth, params)) best = cheapest_boundary(w.box, n, count_bins(w), params.cost);
+  if (!binned_split_taken(best, n, params)) return exact(w, depth, weight, out);
 
   BinnedWork left, right;
   split(tris, w, best, left, right);
   TmpNode* kids = make_inner(out, best.axis, best.pos);
   const double wl = share_below(weight, left.ids.size(), right.ids.size());
-  const auto child = [&](BinnedWork& c, double cw, TmpNode& node) {
-    if (c.ids.size() > params.binned_above) build_binned(tris, params, c, depth + 1, cw, node, exact);
-    else exact(c, depth + 1, cw, node);
-  };
-  tbb::parallel_invoke([&] { child(left, wl, kids[0]); }, [&] { child(right, weight - wl, kids[1]); });
+  tbb::parallel_invoke([&] { build_node(tris, params, left, depth + 1, wl, kids[0], exact); },
+                       [&] { build_node(tris, params, right, depth + 1, weight - wl, kids[1], exact); });
+}
+
+void build_node(const MeshTriangles& tris, const SweepParams& params, BinnedWork& w, int depth, double weight,
+                TmpNode& out, const ExactSubtree& exact) {
+  if (w.ids.size() > params.binned_above) build_binned(tris, params, w, depth, weight, out, exact);
+  else exact(w, depth, weight, out);
 }
 
 }  // namespace kdt::builder

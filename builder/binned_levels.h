@@ -7,12 +7,60 @@
 // its time.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "builder/sweep_build.h"
 
 namespace kdt::builder {
+
+inline constexpr int kBins = 1024;
+
+// The bins of a node's box: bin b of axis k spans [lo + b / scale, lo + (b + 1) / scale).
+struct BinFrame {
+  explicit BinFrame(const Box3f& box);
+  int bin(int k, float x) const {
+    const double b = (double(x) - lo[k]) * scale[k];
+    return b <= 0 ? 0 : b >= kBins - 1 ? kBins - 1 : int(b);
+  }
+  double lo[3], scale[3];
+};
+
+// Per axis, how many references have their lower (upper) bound in each bin, and how many in all.
+struct BinCounts {
+  std::array<std::array<uint32_t, kBins>, 3> lo{}, hi{};
+  uint64_t count = 0;
+  void add(const BinFrame& frame, const Box3f& bounds) {
+    ++count;
+    for (int k = 0; k < 3; ++k) ++lo[k][frame.bin(k, bounds.lo[k])], ++hi[k][frame.bin(k, bounds.hi[k])];
+  }
+  void add(const BinCounts& other);
+};
+
+struct BinnedPlane {
+  double cost = std::numeric_limits<double>::infinity();
+  int axis = -1;  // -1: none
+  float pos = 0;
+};
+
+// The cheapest bin boundary of a node with box BOX, N references and bin counts H.
+BinnedPlane cheapest_boundary(const Box3f& box, uint32_t n, const BinCounts& h, const CostModel& cost);
+
+// Whether a node of N references at DEPTH looks for a binned plane, and whether it takes BEST.
+inline bool binned_split_tried(uint64_t n, int depth, const SweepParams& params) {
+  return n > params.binned_above && n > params.max_leaf_size && depth < params.max_depth;
+}
+inline bool binned_split_taken(const BinnedPlane& best, uint64_t n, const SweepParams& params) {
+  return best.axis >= 0 && best.cost < params.cost.leaf(uint32_t(n));
+}
+
+// Which children of a split at P on axis K a reference with clipped bounds B goes to (kStraddles:
+// straddles the plane, to be clipped to each child).
+enum BinnedSide : uint8_t { kStraddles = 0, kBelow = 1, kAbove = 2 };
+BinnedSide side_of(const Box3f& b, int k, float p);
 
 struct BinnedWork {
   Box3f box;
@@ -27,5 +75,9 @@ using ExactSubtree = std::function<void(BinnedWork& w, int depth, double weight,
 // Builds the subtree of W (more than params.binned_above references) into OUT.
 void build_binned(const MeshTriangles& tris, const SweepParams& params, BinnedWork& w, int depth,
                   double weight, TmpNode& out, const ExactSubtree& exact);
+
+// Builds the subtree of W, binned or exact by its size: what a binned node does with each child.
+void build_node(const MeshTriangles& tris, const SweepParams& params, BinnedWork& w, int depth, double weight,
+                TmpNode& out, const ExactSubtree& exact);
 
 }  // namespace kdt::builder

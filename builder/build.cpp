@@ -17,6 +17,7 @@
 #include "builder/bfs_layout.h"
 #include "builder/degenerate.h"
 #include "builder/mesh_triangles.h"
+#include "builder/parts_build.h"
 #include "builder/phase_use.h"
 #include "builder/plucker_records.h"
 #include "builder/record_order.h"
@@ -136,11 +137,19 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
                  double(options.empty_bonus)};
   params.max_leaf_size = options.max_leaf_size;
   params.binned_above = options.binned_above;
+  if (options.memory_limit > 0 || options.part_refs > 0) {
+    if (options.binned_above == 0)
+      throw std::invalid_argument("BuildOptions: a build within a memory limit needs the binned top levels "
+                                  "(binned_above > 0)");
+    const uint64_t held = uint64_t(resident_mib() * 1024.0 * 1024.0);
+    params.part_refs = plan_memory(options.memory_limit, held, tris.size(), soup.vertices.size(), options, name).part_refs;
+  }
   const int depth_limit = options.max_depth >= 0 ? options.max_depth : default_max_depth(tris.size());
   params.max_depth = std::min(depth_limit, int(format::kMaxTreeDepth));
   params.progress = options.progress;
   clock.start("sweep");
-  std::unique_ptr<TmpNode> root = sweep_build(tris, box, params);
+  PartsReport parts;
+  std::unique_ptr<TmpNode> root = sweep_build(tris, box, params, &parts);
   clock.start("layout");
   LayoutResult layout = bfs_layout(std::move(root));
 
@@ -207,6 +216,12 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
     report->input_triangles = uint32_t(faces);
     report->dropped_degenerate = dropped;
     report->seconds = seconds;
+    if (parts.parts > 0) {
+      report->part_refs = params.part_refs;
+      report->parts = parts.parts;
+      report->mesh_passes = parts.passes;
+      report->largest_part = parts.largest_part;
+    }
   }
   return data;
 }

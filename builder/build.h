@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "builder/phase_use.h"
 #include "builder/triangle_soup.h"
@@ -27,6 +28,13 @@ struct BuildOptions {
   // instead of every candidate (spec/BUILD.md, "Binned top levels"); 0: the exact sweep everywhere.
   uint32_t binned_above = kDefaultBinnedAbove;
   int threads = 0;                 // 0: all cores; the tree never depends on it
+  // Bytes the build should stay within (0: no limit): where building in one go would need more,
+  // it builds in parts (spec/BUILD.md, "Builds in parts"); the tree is the same. Refused with
+  // InputError when even the mesh, the tree and the smallest parts would not fit.
+  uint64_t memory_limit = 0;
+  // The most references a part holds, set directly (tests and experiments; memory_limit derives it
+  // from the memory otherwise); 0: from memory_limit.
+  uint64_t part_refs = 0;
   // Store 0 for BuildInfo::build_seconds and ::threads, the only bytes of the file that depend
   // on the run rather than on the input: the file is then byte-identical across runs.
   bool reproducible = false;
@@ -58,7 +66,25 @@ struct BuildReport {
   // Where the time and memory went: prepare (degenerate triangles, bounds), sweep (the tree),
   // layout (nodes, records, optional sections), statistics (the SAH cost).
   std::vector<PhaseUse> phases;
+  // A build in parts: the most references a part could hold (0: built in one go), the parts, the
+  // passes over the mesh, and the largest part.
+  uint64_t part_refs = 0, largest_part = 0;
+  uint32_t parts = 0, mesh_passes = 0;
 };
+
+// How a build within BuildOptions::memory_limit goes: the memory it counts on (bytes) and the
+// parts' size (0: in one go).
+struct MemoryPlan {
+  uint64_t held = 0;           // already held: the mesh and the triangles kept
+  uint64_t tree = 0;           // the tree to come (nodes, references, optional sections)
+  uint64_t one_go = 0;         // the working set of a build in one go
+  uint64_t part_refs = 0;      // 0: in one go
+};
+
+// The plan for TRIANGLES triangles (VERTICES vertices) while HELD bytes are resident; throws
+// InputError naming NAME when LIMIT cannot hold the mesh, the tree and parts of a useful size.
+MemoryPlan plan_memory(uint64_t limit, uint64_t held, size_t triangles, size_t vertices, const BuildOptions& options,
+                       const std::string& name);
 
 // Throws std::invalid_argument naming the field and the value when OPTIONS' costs cannot give a
 // tree: traversal and intersection costs must be finite and positive, the empty bonus in [0, 1]

@@ -17,6 +17,7 @@
 #include "builder/compact_subtree.h"
 #include "builder/event_sweep.h"
 #include "builder/events.h"
+#include "builder/parts_build.h"
 
 namespace kdt::builder {
 namespace {
@@ -408,9 +409,22 @@ NodeWork to_events(BinnedWork& w) {
 }  // namespace
 
 std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& root_box,
-                                     const SweepParams& params) {
+                                     const SweepParams& params, PartsReport* parts) {
   if (tris.size() > kMaxLocalIndex) throw std::length_error("kdbuild: too many triangles");
   Builder builder(tris, params);
+  const ExactSubtree exact = [&builder](BinnedWork& w, int depth, double weight, TmpNode& out) {
+    NodeWork node = to_events(w);
+    TmpNode subtree;
+    builder.build(node, depth, weight, subtree);
+    compact_subtree(subtree, out);  // 8 bytes a node until the layout, instead of 40
+  };
+  auto tree = std::make_unique<TmpNode>();
+  if (params.part_refs > 0 && params.binned_above > 0 && tris.size() > params.part_refs &&
+      tris.size() > params.binned_above) {
+    const PartsReport report = build_in_parts(tris, root_box, params, *tree, exact);
+    if (parts) *parts = report;
+    return tree;
+  }
   NodeWork root;
   root.box = root_box;
   root.ids.resize(tris.size());
@@ -429,15 +443,9 @@ std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& roo
   for (size_t t = 0; t < tris.size(); ++t)
     if (!inside[t]) throw std::logic_error("sweep_build: a triangle lies outside the root box");
   std::vector<uint8_t>().swap(inside);
-  auto tree = std::make_unique<TmpNode>();
   if (params.binned_above > 0 && tris.size() > params.binned_above) {
     BinnedWork top{root.box, std::move(root.ids), std::move(bounds)};
-    build_binned(tris, params, top, 0, 1.0, *tree, [&builder](BinnedWork& w, int depth, double weight, TmpNode& out) {
-      NodeWork node = to_events(w);
-      TmpNode subtree;
-      builder.build(node, depth, weight, subtree);
-      compact_subtree(subtree, out);  // 8 bytes a node until the layout, instead of 40
-    });
+    build_binned(tris, params, top, 0, 1.0, *tree, exact);
     return tree;
   }
   tbb::parallel_invoke([&] { events_of_bounds(bounds, 0, root.ev[0]); }, [&] { events_of_bounds(bounds, 1, root.ev[1]); },

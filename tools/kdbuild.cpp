@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(kdt::tools::whole_number(0, UINT32_MAX));
   app.add_option("--threads", options.threads, "worker threads; 0 = all cores (the tree never depends on it)")
       ->capture_default_str()->check(kdt::tools::whole_number(0));
+  app.add_option("--memory-limit", options.memory_limit,
+                 "stay within this much memory, building in parts where one go would need more (the same tree; "
+                 "spec/BUILD.md): a size such as 6G or 512M; refused when the mesh and its tree alone need more; "
+                 "0 = no limit")
+      ->transform(kdt::tools::byte_size())->default_str("0");
   app.add_flag("--reproducible", options.reproducible,
                "store 0 as build time and thread count, so that the file is byte-identical across runs");
   app.add_flag("--robust", options.robust,
@@ -63,6 +68,11 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;  // --help: 0; every usage error: 1
+  }
+
+  if (options.memory_limit > 0 && options.binned_above == 0) {
+    std::fprintf(stderr, "kdbuild: --memory-limit needs the binned top levels, which --binned-above 0 turns off\n");
+    return 1;
   }
 
   std::string doing = "loading " + mesh_path;
@@ -106,6 +116,12 @@ int main(int argc, char** argv) {
                   s.node_count, b.leaf_count, b.empty_leaf_count, s.max_depth,
                   double(s.ref_count) / double(s.triangle_count), b.sah_cost, report.seconds,
                   kdt::builder::peak_resident_mib());
+      if (report.parts > 0)
+        std::fprintf(stderr,
+                     "kdbuild: built in %u parts of at most %llu references (the largest %llu), %u passes over "
+                     "the mesh\n",
+                     report.parts, static_cast<unsigned long long>(report.part_refs),
+                     static_cast<unsigned long long>(report.largest_part), report.mesh_passes);
       std::fprintf(stderr, "kdbuild: where the time and memory went:\n%s", kdt::builder::phase_table(phases).c_str());
     }
   } catch (...) {

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -56,6 +57,36 @@ inline CLI::Validator whole_number(long long lo, long long hi = INT_MAX) {
         return "must be " + wanted + ", got " + text;
       },
       wanted);
+}
+
+// A size in bytes: a number with an optional unit K, M, G or T (powers of 1024; "KiB", "KB" and
+// "K" alike, any case), as "6G", "1.5 GiB" or "800000000". The text becomes the whole number of
+// bytes, for a uint64_t option.
+inline CLI::Validator byte_size() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string wanted = "a size such as 6G or 512M (K, M, G, T: powers of 1024), got " + text;
+        char* end = nullptr;
+        errno = 0;
+        const double x = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || errno == ERANGE || !std::isfinite(x) || x < 0) return "must be " + wanted;
+        std::string unit(end);
+        unit.erase(0, unit.find_first_not_of(' '));
+        for (char& c : unit) c = char(std::toupper(static_cast<unsigned char>(c)));
+        double scale = 1;
+        const std::string prefixes = "KMGT";
+        if (!unit.empty() && unit != "B") {
+          const size_t p = prefixes.find(unit[0]);
+          const std::string rest = unit.substr(1);
+          if (p == std::string::npos || !(rest.empty() || rest == "B" || rest == "IB")) return "must be " + wanted;
+          scale = std::ldexp(1.0, 10 * int(p + 1));
+        }
+        const double bytes = std::floor(x * scale);
+        if (bytes >= 18446744073709551615.0) return "must be " + wanted;
+        text = std::to_string(static_cast<unsigned long long>(bytes));
+        return {};
+      },
+      "SIZE");
 }
 
 }  // namespace kdt::tools

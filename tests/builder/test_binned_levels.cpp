@@ -4,13 +4,9 @@
 // test_no_lost_triangles.cpp checks their leaves against CGAL's exact predicates.
 #include <catch2/catch.hpp>
 
-#include <filesystem>
-#include <fstream>
-#include <iterator>
-
 #include "builder/build.h"
+#include "file_bytes.h"
 #include "synthetic_scenes.h"
-#include "temp_dir.h"
 #include "test_meshes.h"
 
 namespace {
@@ -23,12 +19,7 @@ kdt::format::TreeData build(const kdt::builder::TriangleSoup& soup, uint32_t bin
   return kdt::builder::build_tree(soup, options);
 }
 
-std::vector<char> file_of(const kdt::format::TreeData& tree) {
-  kdt::test::TempDir dir;
-  kdt::format::write_tree(dir.file("t.kdt"), tree);
-  std::ifstream in(dir.file("t.kdt"), std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::vector<char> file_of(const kdt::format::TreeData& tree) { return kdt::test::written_bytes(tree); }
 
 }  // namespace
 

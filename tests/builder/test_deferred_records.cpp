@@ -4,20 +4,16 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "builder/build.h"
 #include "builder/record_source.h"
+#include "file_bytes.h"
 #include "temp_dir.h"
 #include "test_meshes.h"
 
 namespace {
 
-std::vector<char> file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using kdt::test::file_bytes;
 
 void check_same_file(const kdt::builder::TriangleSoup& soup, kdt::builder::BuildOptions options) {
   kdt::test::TempDir dir;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -110,6 +111,33 @@ TEST_CASE("kdbuild: the summary says where the time and memory went, phase by ph
   const Run quiet = run_kdbuild(kdt::test::sample_path("spot.ply") + " -o " + out + " -q");
   CHECK(quiet.exit_code == 0);
   CHECK(quiet.output.find("where the time") == std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("kdbuild --memory-limit: sizes with units, a limit too small refused, the same file", "[builder][cli][parts]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("kdt_limit_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string mesh = kdt::test::sample_path("teapot.ply");
+  const std::string out = (dir / "t.kdt").string(), free_out = (dir / "free.kdt").string();
+  Run r = run_kdbuild(mesh + " -o " + out + " --memory-limit 12X");
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("must be a size such as 6G or 512M") != std::string::npos);
+  r = run_kdbuild(mesh + " -o " + out + " --memory-limit 1M");
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find(mesh + ": a memory limit of 1 MiB is too small for this mesh") != std::string::npos);
+  CHECK(!fs::exists(out));
+  r = run_kdbuild(mesh + " -o " + out + " --memory-limit 0.5GiB --binned-above 0");
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("binned top levels") != std::string::npos);
+  CHECK(!fs::exists(out));
+  // A limit with room: the file of a build without one.
+  r = run_kdbuild(mesh + " -o " + out + " --memory-limit 4g --reproducible -q");
+  CHECK(r.exit_code == 0);
+  REQUIRE(run_kdbuild(mesh + " -o " + free_out + " --reproducible -q").exit_code == 0);
+  std::ifstream a(out, std::ios::binary), b(free_out, std::ios::binary);
+  const bool same = std::string(std::istreambuf_iterator<char>(a), {}) == std::string(std::istreambuf_iterator<char>(b), {});
+  CHECK(same);
   fs::remove_all(dir);
 }
 
