@@ -25,8 +25,8 @@ std::span<const T> checked_span(const py::array_t<T, py::array::c_style>& a, con
 std::shared_ptr<PyTree> build(const py::array_t<float, py::array::c_style>& vertices,
                               const py::array_t<uint32_t, py::array::c_style>& faces, float traversal_cost,
                               float intersection_cost, float empty_bonus, long long leaf_size, long long max_depth,
-                              long long binned_above, long long threads, bool reproducible, bool robust,
-                              const std::string& name) {
+                              long long binned_above, long long threads, long long memory_limit, bool reproducible,
+                              bool robust, const std::string& name) {
   // The ranges kdbuild's options check (tools/kdbuild.cpp), in the same words.
   auto whole = [](const char* what, long long x, long long lo, long long hi) {
     if (x < lo || x > hi)
@@ -37,6 +37,9 @@ std::shared_ptr<PyTree> build(const py::array_t<float, py::array::c_style>& vert
   whole("max_depth", max_depth, -1, format::kMaxTreeDepth);
   whole("binned_above", binned_above, 0, UINT32_MAX);
   whole("threads", threads, 0, INT_MAX);
+  whole("memory_limit", memory_limit, 0, LLONG_MAX);
+  if (memory_limit > 0 && binned_above == 0)
+    throw py::value_error("memory_limit: needs the binned top levels, which binned_above=0 turns off");
   BuildOptions o;
   o.traversal_cost = traversal_cost;
   o.intersection_cost = intersection_cost;
@@ -45,6 +48,7 @@ std::shared_ptr<PyTree> build(const py::array_t<float, py::array::c_style>& vert
   o.max_depth = int(max_depth);
   o.binned_above = uint32_t(binned_above);
   o.threads = int(threads);
+  o.memory_limit = uint64_t(memory_limit);
   o.reproducible = reproducible;
   o.robust = robust;
   const auto v = checked_span(vertices, "vertices", 3);
@@ -123,7 +127,8 @@ PYBIND11_MODULE(_kdt, m) {
 
   m.def("build", &build, py::arg("vertices"), py::arg("faces"), py::kw_only(), py::arg("traversal_cost"),
         py::arg("intersection_cost"), py::arg("empty_bonus"), py::arg("leaf_size"), py::arg("max_depth"),
-        py::arg("binned_above"), py::arg("threads"), py::arg("reproducible"), py::arg("robust"), py::arg("name"));
+        py::arg("binned_above"), py::arg("threads"), py::arg("memory_limit"), py::arg("reproducible"), py::arg("robust"),
+        py::arg("name"));
   m.def("open", [](const std::string& path) {
         py::gil_scoped_release unlocked;
         return std::make_shared<PyTree>(Tree::open(path));

@@ -27,8 +27,8 @@ __all__ = ["build", "open", "load_mesh", "Tree", "GpuArray", "NO_HIT", "HAVE_CUD
            "Error", "InputError", "FormatError", "FileError", "GpuError"]
 
 _BUILD_DEFAULTS = dict(traversal_cost=1.0, intersection_cost=0.5, empty_bonus=0.2, leaf_size=1,
-                       max_depth=-1, binned_above=_kdt.DEFAULT_BINNED_ABOVE, threads=0, reproducible=False,
-                       robust=False)
+                       max_depth=-1, binned_above=_kdt.DEFAULT_BINNED_ABOVE, threads=0, memory_limit=0,
+                       reproducible=False, robust=False)
 
 
 def _in_gpu_memory(a):
@@ -245,7 +245,9 @@ def build(vertices, faces, **options):
     options (kdbuild's, same defaults): traversal_cost=1.0, intersection_cost=0.5,
     empty_bonus=0.2, leaf_size=1, max_depth=-1 (round(8 + 1.3 log2 M)), binned_above=16384
     (larger nodes choose their plane among bin boundaries; 0: the exact sweep everywhere),
-    threads=0 (all cores),
+    threads=0 (all cores), memory_limit=0 (bytes the process should stay within, as kdbuild
+    --memory-limit: built in parts where one go would need more, the same tree; kdt.InputError
+    when the mesh and its tree alone need more; 0: no limit),
     reproducible=False (store no build time, so that the bytes do not depend on the run),
     robust=False (also store what exact tracing needs). Also name: the mesh's name in messages.
 

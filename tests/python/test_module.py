@@ -61,6 +61,15 @@ def test_binned_top_levels_change_the_tree_not_the_robust_hits(teapot):
     assert np.array_equal(a["hits"], b["hits"])  # ...with the robust mode's exact answers
 
 
+def test_a_memory_limit_with_room_gives_the_same_tree(teapot, tmp_path):
+    vertices, faces, _ = teapot
+    free = kdt.build(vertices, faces, binned_above=256, reproducible=True)
+    limited = kdt.build(vertices, faces, binned_above=256, memory_limit=16 * 2**30, reproducible=True)
+    free.save(tmp_path / "free.kdt")
+    limited.save(tmp_path / "limited.kdt")
+    assert (tmp_path / "free.kdt").read_bytes() == (tmp_path / "limited.kdt").read_bytes()
+
+
 def test_results_are_views_of_one_record_array(teapot):
     vertices, _, tree = teapot
     o, d = scene_rays(vertices, 100, seed=1)
@@ -159,6 +168,9 @@ def test_bad_meshes_raise(tmp_path, vertices, faces, error, message):
     ({"leaf_size": -1}, ValueError, "leaf_size: must be a whole number from 0"),
     ({"max_depth": 1000}, ValueError, "max_depth: must be a whole number from -1 to"),
     ({"binned_above": -1}, ValueError, "binned_above: must be a whole number from 0"),
+    ({"memory_limit": -1}, ValueError, "memory_limit: must be a whole number from 0"),
+    ({"memory_limit": 2**30, "binned_above": 0}, ValueError, "memory_limit: needs the binned top levels"),
+    ({"memory_limit": 1000}, kdt.InputError, "memory limit of 0 MiB is too small"),
     ({"leaf_sise": 2}, TypeError, "unknown option 'leaf_sise'"),
 ])
 def test_bad_options_raise(options, error, message):
