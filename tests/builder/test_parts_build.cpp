@@ -17,8 +17,10 @@ using kdt::builder::BuildOptions;
 using kdt::builder::BuildReport;
 using kdt::builder::TriangleSoup;
 
-std::vector<char> file_of(const TriangleSoup& soup, uint64_t part_refs, int threads, BuildReport* report = nullptr) {
+std::vector<char> file_of(const TriangleSoup& soup, uint64_t part_refs, int threads, BuildReport* report = nullptr,
+                          bool robust_and_ropes = false) {
   BuildOptions options;
+  options.robust = options.ropes = robust_and_ropes;
   options.binned_above = 256;  // binned top levels on the small samples too
   options.part_refs = part_refs;
   options.threads = threads;
@@ -56,6 +58,14 @@ TEST_CASE("builds in parts: the same file as the build in one go", "[builder][pa
     CHECK(same);
     CHECK(whole.parts == 0);
   }
+}
+
+TEST_CASE("builds in parts: the same file with the robust sections and ropes", "[builder][parts]") {
+  const TriangleSoup soup = kdt::test::load_sample("teapot.ply");
+  BuildReport report;
+  const bool same = file_of(soup, 2000, 2, &report, true) == file_of(soup, 0, 2, nullptr, true);
+  CHECK(same);
+  CHECK(report.parts > 1);
 }
 
 TEST_CASE("builds in parts: the memory plan", "[builder][parts]") {
