@@ -138,9 +138,6 @@ format::TreeData build_tree(const TriangleSoup& soup, const BuildOptions& option
   params.max_leaf_size = options.max_leaf_size;
   params.binned_above = options.binned_above;
   if (options.memory_limit > 0 || options.part_refs > 0) {
-    if (options.binned_above == 0)
-      throw std::invalid_argument("BuildOptions: a build within a memory limit needs the binned top levels "
-                                  "(binned_above > 0)");
     const uint64_t held = uint64_t(resident_mib() * 1024.0 * 1024.0);
     params.part_refs = plan_memory(options.memory_limit, held, tris.size(), soup.vertices.size(), options, name).part_refs;
   }

@@ -88,7 +88,8 @@ MemoryPlan plan_memory(uint64_t limit, uint64_t held, size_t triangles, size_t v
 
 // Throws std::invalid_argument naming the field and the value when OPTIONS' costs cannot give a
 // tree: traversal and intersection costs must be finite and positive, the empty bonus in [0, 1]
-// (a NaN would only surface as a NaN SAH cost after the whole build).
+// (a NaN would only surface as a NaN SAH cost after the whole build); and when a memory limit or
+// a part size comes without the binned top levels.
 void check_build_options(const BuildOptions& options);
 
 // Builds the SAH kd-tree with perfect splits and returns it in file layout (breadth-first nodes,

@@ -26,6 +26,8 @@ void check_build_options(const BuildOptions& o) {
   require(std::isfinite(o.intersection_cost) && o.intersection_cost > 0, "intersection_cost", "a positive number",
           o.intersection_cost);
   require(o.empty_bonus >= 0 && o.empty_bonus <= 1, "empty_bonus", "a number from 0 to 1", o.empty_bonus);
+  if ((o.memory_limit > 0 || o.part_refs > 0) && o.binned_above == 0)
+    throw std::invalid_argument("BuildOptions::memory_limit and ::part_refs need the binned top levels (binned_above > 0)");
 }
 
 }  // namespace kdt::builder
