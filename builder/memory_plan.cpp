@@ -2,6 +2,7 @@
 // its parts. The estimates per triangle are the dragon family's (bench/RESULTS.md, "Builds in
 // parts"), rounded up; the phase table says what a build really held.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -21,9 +22,11 @@ constexpr uint64_t kPartBytes = 64;
 // Parts below this share of the references would need too many passes over the mesh (two each).
 constexpr uint64_t kMostParts = 16;
 
-std::string mib(uint64_t bytes) {
+// Whole MiB, rounded up when UP (a limit named as enough must be enough), else to nearest.
+std::string mib(uint64_t bytes, bool up = false) {
+  const double m = double(bytes) / (1024.0 * 1024.0);
   char text[32];
-  std::snprintf(text, sizeof text, "%.0f MiB", double(bytes) / (1024.0 * 1024.0));
+  std::snprintf(text, sizeof text, "%.0f MiB", up ? std::ceil(m) : m);
   return text;
 }
 
@@ -46,10 +49,11 @@ MemoryPlan plan_memory(uint64_t limit, uint64_t held, size_t triangles, size_t v
   const uint64_t smallest_part = std::max<uint64_t>(uint64_t(options.binned_above) + 1, n / kMostParts);
   const uint64_t needed = std::max(held + plan.tree, during_sweep + smallest_part * kPartBytes);
   if (limit < needed)
-    throw InputError(name + ": a memory limit of " + mib(limit) + " is too small for this mesh: its " +
-                     std::to_string(triangles) + " triangles hold " + mib(held) + ", their tree needs about " +
-                     mib(plan.tree) + " more, and a build in parts at least " + mib(needed) +
-                     " in all; give a limit of at least " + mib(needed));
+    throw InputError(name + ": a memory limit of " + mib(limit) + " is too small for this mesh: the build holds " +
+                     mib(held) + " already (the mesh of " + std::to_string(triangles) +
+                     " triangles and the process), the tree needs about " + mib(plan.tree, true) +
+                     " more, and a build in parts at least " + mib(needed, true) +
+                     " in all; give a limit of at least " + mib(needed, true));
   plan.part_refs = std::max(smallest_part, (limit - during_sweep) / kPartBytes);
   return plan;
 }

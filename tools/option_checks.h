@@ -82,7 +82,8 @@ inline CLI::Validator byte_size() {
           scale = std::ldexp(1.0, 10 * int(p + 1));
         }
         const double bytes = std::floor(x * scale);
-        if (bytes >= 18446744073709551615.0) return "must be " + wanted;
+        // Less than a byte would read as 0, "no limit": refused rather than taken so.
+        if (bytes >= 18446744073709551615.0 || (x > 0 && bytes < 1)) return "must be " + wanted;
         text = std::to_string(static_cast<unsigned long long>(bytes));
         return {};
       },

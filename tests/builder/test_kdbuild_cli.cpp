@@ -123,6 +123,9 @@ TEST_CASE("kdbuild --memory-limit: sizes with units, a limit too small refused, 
   Run r = run_kdbuild(mesh + " -o " + out + " --memory-limit 12X");
   CHECK(r.exit_code == 1);
   CHECK(r.output.find("must be a size such as 6G or 512M") != std::string::npos);
+  r = run_kdbuild(mesh + " -o " + out + " --memory-limit 0.5");  // not a byte: would read as no limit
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("must be a size such as 6G or 512M") != std::string::npos);
   r = run_kdbuild(mesh + " -o " + out + " --memory-limit 1M");
   CHECK(r.exit_code == 1);
   CHECK(r.output.find(mesh + ": a memory limit of 1 MiB is too small for this mesh") != std::string::npos);

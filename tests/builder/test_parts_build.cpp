@@ -89,6 +89,10 @@ TEST_CASE("builds in parts: the memory plan", "[builder][parts]") {
     CHECK(what.find("big.ply") != std::string::npos);
     CHECK(what.find("memory limit of 500 MiB is too small") != std::string::npos);
     CHECK(what.find("give a limit of at least") != std::string::npos);
+    // The limit it names is enough: rounded up, and taken.
+    const size_t at = what.find("give a limit of at least ") + 25;
+    const uint64_t named = std::stoull(what.substr(at)) * mib;
+    CHECK_NOTHROW(kdt::builder::plan_memory(named, held, n, n / 2, options, "big.ply"));
   }
   // The robust sections count against the limit too.
   BuildOptions robust = options;
