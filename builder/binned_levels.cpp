@@ -99,15 +99,12 @@ void split(const MeshTriangles& tris, BinnedWork& w, const BinnedPlane& s, Binne
   for (size_t i = 0; i < n; ++i)
     if (side[i] == kStraddles) straddlers.push_back(uint32_t(i));
   const size_t ns = straddlers.size();
-  std::vector<Box3f> clipped_left(ns), clipped_right(ns);
+  std::vector<std::array<Box3f, 2>> pieces(ns);
   std::vector<uint8_t> in_child(ns);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, ns, 1024), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t j = r.begin(); j < r.end(); ++j) {
       const Triangle t = tris[w.ids[straddlers[j]]];
-      uint8_t bits = 0;
-      if (clip_bounds(t[0], t[1], t[2], left.box, clipped_left[j]) && clipped_left[j].lo[k] < s.pos) bits |= 1;
-      if (clip_bounds(t[0], t[1], t[2], right.box, clipped_right[j]) && clipped_right[j].hi[k] > s.pos) bits |= 2;
-      in_child[j] = bits;
+      in_child[j] = uint8_t(straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, s.pos, pieces[j].data()));
     }
   });
   size_t count[2] = {0, 0};
@@ -123,8 +120,8 @@ void split(const MeshTriangles& tris, BinnedWork& w, const BinnedPlane& s, Binne
       c.ids.push_back(w.ids[i]), c.bounds.push_back(w.bounds[i]);
       continue;
     }
-    if (in_child[j] & 1) left.ids.push_back(w.ids[i]), left.bounds.push_back(clipped_left[j]);
-    if (in_child[j] & 2) right.ids.push_back(w.ids[i]), right.bounds.push_back(clipped_right[j]);
+    if (in_child[j] & 1) left.ids.push_back(w.ids[i]), left.bounds.push_back(pieces[j][0]);
+    if (in_child[j] & 2) right.ids.push_back(w.ids[i]), right.bounds.push_back(pieces[j][1]);
     ++j;
   }
   std::vector<uint32_t>().swap(w.ids);

@@ -34,4 +34,16 @@ inline uint64_t with_local(uint64_t e, uint32_t local) {
   return (e & ~uint64_t(kMaxLocalIndex)) | local;
 }
 
+// The events of a triangle whose bounds on one axis are [LO, HI], local index LOCAL, into OUT:
+// a planar event (LO = HI) or a start and an end. Returns how many.
+inline int events_of(float lo, float hi, uint32_t local, uint64_t* out) {
+  if (lo == hi) {
+    out[0] = make_event(lo, EventType::kPlanar, local);
+    return 1;
+  }
+  out[0] = make_event(lo, EventType::kStart, local);
+  out[1] = make_event(hi, EventType::kEnd, local);
+  return 2;
+}
+
 }  // namespace kdt::builder

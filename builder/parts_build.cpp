@@ -64,11 +64,11 @@ class TopLevels {
       case kAbove: return walk_from(n.child + 1, tri, b, visit);
       case kStraddles: break;
     }
-    Box3f clipped;
-    if (clip_bounds(tri[0], tri[1], tri[2], nodes_[n.child].box, clipped) && clipped.lo[n.axis] < n.pos)
-      walk_from(n.child, tri, clipped, visit);
-    if (clip_bounds(tri[0], tri[1], tri[2], nodes_[n.child + 1].box, clipped) && clipped.hi[n.axis] > n.pos)
-      walk_from(n.child + 1, tri, clipped, visit);
+    Box3f pieces[2];
+    const unsigned children =
+        straddler_pieces(tri[0], tri[1], tri[2], nodes_[n.child].box, nodes_[n.child + 1].box, n.axis, n.pos, pieces);
+    for (unsigned c = 0; c < 2; ++c)
+      if (children & (1u << c)) walk_from(n.child + c, tri, pieces[c], visit);
   }
 
   const MeshTriangles& tris_;

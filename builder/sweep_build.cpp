@@ -98,14 +98,7 @@ class Builder {
     if (w.n > params_.max_leaf_size && depth < params_.max_depth && half_area(w.box) > 0)
       for (int k = 0; k < 3; ++k)  // one running best: ties go to the lower axis
         sweep_events(w.box, k, w.ev[k].data(), w.events[k], w.n, params_.cost, best);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) {
-      out.ref_count = w.n;
-      if (w.n > 0) {
-        out.refs = std::make_unique_for_overwrite<uint32_t[]>(w.n);
-        std::copy(w.ids.begin(), w.ids.begin() + w.n, out.refs.get());
-      }
-      return report(weight);
-    }
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return fill_leaf(w.ids.data(), w.n, weight, out);
 
     const int k = best.axis;
     const float p = best.pos;
@@ -120,12 +113,9 @@ class Builder {
     Box3f clipped[kSmallNode][2];
     uint32_t index[kSmallNode][2];
     for (uint32_t l = 0; l < w.n; ++l) {
-      if (side[l] == kBoth) {
+      if (side[l] == kBoth) {  // 4: a straddler, events of its own
         const Triangle t = tris_[w.ids[l]];
-        uint8_t bits = 4;  // a straddler: events of its own
-        if (clip_bounds(t[0], t[1], t[2], left.box, clipped[l][0]) && clipped[l][0].lo[k] < p) bits |= 1;
-        if (clip_bounds(t[0], t[1], t[2], right.box, clipped[l][1]) && clipped[l][1].hi[k] > p) bits |= 2;
-        side[l] = bits;
+        side[l] = uint8_t(4 | straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, p, clipped[l]));
       }
       index[l][0] = left.n, index[l][1] = right.n;
       if (side[l] & 1) left.ids[left.n++] = w.ids[l];
@@ -139,12 +129,7 @@ class Builder {
         for (int c = 0; c < 2; ++c) {
           if (!(side[l] & (1 << c))) continue;
           const Box3f& b = clipped[l][c];
-          if (b.lo[axis] == b.hi[axis]) {
-            fresh[c][fresh_n[c]++] = make_event(b.lo[axis], EventType::kPlanar, index[l][c]);
-          } else {
-            fresh[c][fresh_n[c]++] = make_event(b.lo[axis], EventType::kStart, index[l][c]);
-            fresh[c][fresh_n[c]++] = make_event(b.hi[axis], EventType::kEnd, index[l][c]);
-          }
+          fresh_n[c] += uint32_t(events_of(b.lo[axis], b.hi[axis], index[l][c], fresh[c] + fresh_n[c]));
         }
       }
       // The carried events in order, renumbered, merged with the sorted fresh ones.
@@ -173,13 +158,18 @@ class Builder {
   }
 
   void make_leaf(NodeWork& w, double weight, TmpNode& leaf) {
-    leaf.ref_count = uint32_t(w.ids.size());
-    if (leaf.ref_count > 0) {
-      leaf.refs = std::make_unique_for_overwrite<uint32_t[]>(leaf.ref_count);
-      std::copy(w.ids.begin(), w.ids.end(), leaf.refs.get());
-    }
+    fill_leaf(w.ids.data(), uint32_t(w.ids.size()), weight, leaf);
     std::vector<uint32_t>().swap(w.ids);
     for (auto& e : w.ev) EventList().swap(e);
+  }
+
+  // Makes LEAF hold the N references IDS, and reports its share of the progress.
+  void fill_leaf(const uint32_t* ids, uint32_t n, double weight, TmpNode& leaf) {
+    leaf.ref_count = n;
+    if (n > 0) {
+      leaf.refs = std::make_unique_for_overwrite<uint32_t[]>(n);
+      std::copy(ids, ids + n, leaf.refs.get());
+    }
     report(weight);
   }
 
@@ -239,7 +229,7 @@ class Builder {
   struct SplitScratch {
     std::vector<uint8_t> side;
     std::vector<uint32_t> straddlers, index[2];
-    std::vector<Box3f> bounds[2];
+    std::vector<std::array<Box3f, 2>> pieces;  // per straddler, below and above
     std::vector<uint8_t> in_child;
     EventList fresh[2];
   };
@@ -271,19 +261,13 @@ class Builder {
     for (uint32_t l = 0; l < n; ++l)
       if (side[l] == kBoth) straddlers.push_back(l);
     const size_t ns = straddlers.size();
-    std::vector<Box3f>& left_bounds = scratch.bounds[0];
-    std::vector<Box3f>& right_bounds = scratch.bounds[1];
+    std::vector<std::array<Box3f, 2>>& pieces = scratch.pieces;
     std::vector<uint8_t>& in_child = scratch.in_child;  // bit 0: left, bit 1: right
-    left_bounds.resize(ns), right_bounds.resize(ns), in_child.resize(ns);
+    pieces.resize(ns), in_child.resize(ns);
     const auto clip_range = [&](size_t begin, size_t end) {
       for (size_t j = begin; j < end; ++j) {
         const Triangle t = tris_[w.ids[straddlers[j]]];
-        uint8_t bits = 0;
-        if (clip_bounds(t[0], t[1], t[2], left.box, left_bounds[j]) && left_bounds[j].lo[k] < s.pos)
-          bits |= 1;
-        if (clip_bounds(t[0], t[1], t[2], right.box, right_bounds[j]) && right_bounds[j].hi[k] > s.pos)
-          bits |= 2;
-        in_child[j] = bits;
+        in_child[j] = uint8_t(straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, s.pos, pieces[j].data()));
       }
     };
     if (ns >= kParallelClip)
@@ -317,8 +301,8 @@ class Builder {
       fresh[0].clear(), fresh[1].clear();
       for (size_t j = 0; j < ns; ++j) {
         const uint32_t l = straddlers[j];
-        if (in_child[j] & 1) add_events(left_bounds[j], axis, left_index[l], fresh[0]);
-        if (in_child[j] & 2) add_events(right_bounds[j], axis, right_index[l], fresh[1]);
+        if (in_child[j] & 1) add_events(pieces[j][0], axis, left_index[l], fresh[0]);
+        if (in_child[j] & 2) add_events(pieces[j][1], axis, right_index[l], fresh[1]);
       }
       for (auto& f : fresh) std::sort(f.begin(), f.end());
       // Each child's list is allocated once: the carried-over events of one-sided triangles
@@ -361,12 +345,8 @@ class Builder {
   }
 
   static void add_events(const Box3f& b, int axis, uint32_t local, EventList& out) {
-    if (b.lo[axis] == b.hi[axis]) {
-      out.push_back(make_event(b.lo[axis], EventType::kPlanar, local));
-    } else {
-      out.push_back(make_event(b.lo[axis], EventType::kStart, local));
-      out.push_back(make_event(b.hi[axis], EventType::kEnd, local));
-    }
+    uint64_t e[2];
+    out.insert(out.end(), e, e + events_of(b.lo[axis], b.hi[axis], local, e));
   }
 
   const MeshTriangles& tris_;
@@ -381,13 +361,8 @@ void events_of_bounds(const std::vector<Box3f>& bounds, int axis, EventList& ev)
   ev.clear();
   ev.reserve(2 * bounds.size());
   for (uint32_t t = 0; t < uint32_t(bounds.size()); ++t) {
-    const Box3f& b = bounds[t];
-    if (b.lo[axis] == b.hi[axis]) {
-      ev.push_back(make_event(b.lo[axis], EventType::kPlanar, t));
-    } else {
-      ev.push_back(make_event(b.lo[axis], EventType::kStart, t));
-      ev.push_back(make_event(b.hi[axis], EventType::kEnd, t));
-    }
+    uint64_t e[2];
+    ev.insert(ev.end(), e, e + events_of(bounds[t].lo[axis], bounds[t].hi[axis], t, e));
   }
   tbb::parallel_sort(ev.begin(), ev.end());
 }
