@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "builder/give_back_memory.h"
+#include "builder/large_arrays.h"
 
 namespace kdt::builder {
 
@@ -100,8 +101,8 @@ class Placer {
     // level as it goes, while it frees the tree); copied into the result's vectors at the end.
     node_count_ = nodes;
     ref_count_ = refs;
-    nodes_ = std::make_unique_for_overwrite<format::Node[]>(nodes);
-    refs_ = std::make_unique_for_overwrite<uint32_t[]>(refs);
+    nodes_ = LargeArray<format::Node>(nodes);
+    refs_ = LargeArray<uint32_t>(refs);
   }
 
   // The arrays into OUT (after place()): their copies are made once the tree is gone, a run at a
@@ -187,8 +188,8 @@ class Placer {
 
   LayoutResult& out_;
   size_t node_count_ = 0, ref_count_ = 0;
-  std::unique_ptr<format::Node[]> nodes_;
-  std::unique_ptr<uint32_t[]> refs_;
+  LargeArray<format::Node> nodes_;
+  LargeArray<uint32_t> refs_;
   std::array<size_t, kLevels> next_node_{}, next_ref_{};
   std::atomic<size_t> placed_{0};
 };

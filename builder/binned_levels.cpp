@@ -124,8 +124,8 @@ void split(const MeshTriangles& tris, BinnedWork& w, const BinnedPlane& s, Binne
     if (in_child[j] & 2) right.ids.push_back(w.ids[i]), right.bounds.push_back(pieces[j][1]);
     ++j;
   }
-  std::vector<uint32_t>().swap(w.ids);
-  std::vector<Box3f>().swap(w.bounds);
+  LargeVector<uint32_t>().swap(w.ids);
+  LargeVector<Box3f>().swap(w.bounds);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <limits>
 #include <vector>
 
+#include "builder/large_arrays.h"
 #include "builder/sweep_build.h"
 
 namespace kdt::builder {
@@ -64,8 +65,8 @@ BinnedSide side_of(const Box3f& b, int k, float p);
 
 struct BinnedWork {
   Box3f box;
-  std::vector<uint32_t> ids;   // the node's triangles, ascending
-  std::vector<Box3f> bounds;   // each one's bounds clipped to BOX (clip_bounds: exact, rounded outward)
+  LargeVector<uint32_t> ids;   // the node's triangles, ascending
+  LargeVector<Box3f> bounds;   // each one's bounds clipped to BOX (clip_bounds: exact, rounded outward)
 };
 
 // Builds the subtree of a node handed to the exact sweep: the node, its depth, its share of the

@@ -3,18 +3,19 @@
 // exactly to each child box and merge their new, sorted events in. Subtrees run in parallel.
 #include "builder/sweep_build.h"
 
+#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <bit>
 #include <atomic>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
 
 #include "builder/binned_levels.h"
-#include "builder/compact_subtree.h"
 #include "builder/event_sweep.h"
 #include "builder/events.h"
 #include "builder/parts_build.h"
@@ -24,17 +25,16 @@ namespace {
 
 // Sizes above which work is split between threads. They only decide how work is scheduled,
 // never what is computed: every result is the same as the sequential one.
-constexpr size_t kParallelSubtree = 1024;
 constexpr size_t kParallelAxes = 32768;
 constexpr size_t kParallelClip = 4096;
 
 constexpr uint8_t kBoth = 0, kLeft = 1, kRight = 2;  // where a triangle goes at a split
 
-using EventList = std::vector<uint64_t>;
+using EventList = LargeVector<uint64_t>;
 
 struct NodeWork {
   Box3f box;
-  std::vector<uint32_t> ids;      // triangles of the node (indices into tris), ascending
+  LargeVector<uint32_t> ids;      // triangles of the node (indices into tris), ascending
   EventList ev[3];                // sorted events per axis, local indices into ids
 };
 
@@ -43,33 +43,95 @@ class Builder {
   Builder(const MeshTriangles& tris, const SweepParams& params)
       : tris_(tris), params_(params) {}
 
-  // Builds the subtree of W into OUT.
+  // Builds the subtree of W into OUT: a node of more than kSequentialSubtree references as a
+  // TmpNode, its children in parallel; a smaller one as one compacted subtree.
   void build(NodeWork& w, int depth, double weight, TmpNode& out) {
     const uint32_t n = uint32_t(w.ids.size());
-    if (n <= kSmallNode) return build_small(small_of(w), depth, weight, out);
+    if (n <= kSequentialSubtree) return build_compact(w, depth, weight, out);
     Split best;
     if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) return make_leaf(w, weight, out);
-
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) {
+      out.ref_count = n;
+      out.refs = std::make_unique_for_overwrite<uint32_t[]>(n);
+      std::copy(w.ids.begin(), w.ids.end(), out.refs.get());
+      release(w);
+      return report(weight);
+    }
     NodeWork left, right;
     split_node(w, best, left, right);
     TmpNode* kids = make_inner(out, best.axis, best.pos);
     const double wl = share_below(weight, left.ids.size(), right.ids.size());
-    const double wr = weight - wl;
-    if (n >= kParallelSubtree) {
-      tbb::parallel_invoke([&] { build(left, depth + 1, wl, kids[0]); },
-                           [&] { build(right, depth + 1, wr, kids[1]); });
-    } else {
-      build(left, depth + 1, wl, kids[0]);
-      build(right, depth + 1, wr, kids[1]);
-    }
+    tbb::parallel_invoke([&] { build(left, depth + 1, wl, kids[0]); },
+                         [&] { build(right, depth + 1, weight - wl, kids[1]); });
   }
 
  private:
+  // Subtrees of at most kSequentialSubtree references (those under the binned levels) are built
+  // by one thread, depth first, straight into a compacted subtree in preorder
+  // (builder/tmp_tree.h): no allocation a node, and nothing to compact after. Nothing in them
+  // runs in parallel, so their thread's arrays can be reused from node to node (a thread that
+  // waited in a parallel loop could run another subtree in the middle of its own).
+  static constexpr uint32_t kSequentialSubtree = 16384;
+  static_assert(kSequentialSubtree < kParallelAxes);
+
   // Nodes of at most kSmallNode references are split as split_node splits them, with every
   // array on the stack. Most nodes are small, and there the lists' allocations outweighed the
   // node's own work.
   static constexpr uint32_t kSmallNode = 32;
+
+  static CompactSubtree& thread_preorder() {
+    thread_local CompactSubtree preorder;
+    return preorder;
+  }
+
+  void build_compact(NodeWork& w, int depth, double weight, TmpNode& out) {
+    CompactSubtree& preorder = thread_preorder();
+    preorder.nodes.clear(), preorder.refs.clear();
+    build_preorder(w, depth, weight, preorder);
+    auto compact = std::make_unique<CompactSubtree>();  // exactly sized: no slack held until the layout
+    compact->nodes.assign(preorder.nodes.begin(), preorder.nodes.end());
+    compact->refs.assign(preorder.refs.begin(), preorder.refs.end());
+    out = TmpNode{};
+    out.axis = 4;
+    out.compact = std::move(compact);
+  }
+
+  void build_preorder(NodeWork& w, int depth, double weight, CompactSubtree& out) {
+    const uint32_t n = uint32_t(w.ids.size());
+    if (n <= kSmallNode) return build_small(small_of(w), depth, weight, out);
+    Split best;
+    if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) {
+      add_leaf(w.ids.data(), n, weight, out);
+      return release(w);
+    }
+    NodeWork left, right;
+    split_node(w, best, left, right);
+    const size_t inner = add_inner(out);
+    const double wl = share_below(weight, left.ids.size(), right.ids.size());
+    build_preorder(left, depth + 1, wl, out);
+    set_inner(out, inner, best.axis, best.pos);
+    build_preorder(right, depth + 1, weight - wl, out);
+  }
+
+  // The preorder's nodes (CompactSubtree's words). An inner node is added before its children
+  // and completed once the child below is: the child above starts where that one ends.
+  static size_t add_inner(CompactSubtree& out) {
+    out.nodes.push_back({});
+    return out.nodes.size() - 1;
+  }
+  static void set_inner(CompactSubtree& out, size_t inner, int axis, float pos) {
+    out.nodes[inner] = {compact_word(uint32_t(axis), out.nodes.size()), std::bit_cast<uint32_t>(pos)};
+  }
+  void add_leaf(const uint32_t* ids, uint32_t n, double weight, CompactSubtree& out) {
+    out.nodes.push_back({compact_word(3, n), uint32_t(out.refs.size())});
+    out.refs.insert(out.refs.end(), ids, ids + n);
+    report(weight);
+  }
+  static void release(NodeWork& w) {
+    LargeVector<uint32_t>().swap(w.ids);
+    for (auto& e : w.ev) EventList().swap(e);
+  }
 
   struct SmallNode {
     Box3f box;
@@ -88,17 +150,16 @@ class Builder {
       node.events[k] = uint32_t(w.ev[k].size());
       std::copy(w.ev[k].begin(), w.ev[k].end(), node.ev[k].begin());
     }
-    std::vector<uint32_t>().swap(w.ids);
-    for (auto& e : w.ev) EventList().swap(e);
+    release(w);
     return node;
   }
 
-  void build_small(const SmallNode& w, int depth, double weight, TmpNode& out) {
+  void build_small(const SmallNode& w, int depth, double weight, CompactSubtree& out) {
     Split best;
     if (w.n > params_.max_leaf_size && depth < params_.max_depth && half_area(w.box) > 0)
       for (int k = 0; k < 3; ++k)  // one running best: ties go to the lower axis
         sweep_events(w.box, k, w.ev[k].data(), w.events[k], w.n, params_.cost, best);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return fill_leaf(w.ids.data(), w.n, weight, out);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return add_leaf(w.ids.data(), w.n, weight, out);
 
     const int k = best.axis;
     const float p = best.pos;
@@ -151,26 +212,11 @@ class Builder {
         child[c]->events[axis] = m;
       }
     }
-    TmpNode* kids = make_inner(out, k, p);
+    const size_t inner = add_inner(out);
     const double wl = share_below(weight, left.n, right.n);
-    build_small(left, depth + 1, wl, kids[0]);
-    build_small(right, depth + 1, weight - wl, kids[1]);
-  }
-
-  void make_leaf(NodeWork& w, double weight, TmpNode& leaf) {
-    fill_leaf(w.ids.data(), uint32_t(w.ids.size()), weight, leaf);
-    std::vector<uint32_t>().swap(w.ids);
-    for (auto& e : w.ev) EventList().swap(e);
-  }
-
-  // Makes LEAF hold the N references IDS, and reports its share of the progress.
-  void fill_leaf(const uint32_t* ids, uint32_t n, double weight, TmpNode& leaf) {
-    leaf.ref_count = n;
-    if (n > 0) {
-      leaf.refs = std::make_unique_for_overwrite<uint32_t[]>(n);
-      std::copy(ids, ids + n, leaf.refs.get());
-    }
-    report(weight);
+    build_small(left, depth + 1, wl, out);
+    set_inner(out, inner, k, p);
+    build_small(right, depth + 1, weight - wl, out);
   }
 
   void report(double weight) {
@@ -223,9 +269,8 @@ class Builder {
     }
   }
 
-  // The working arrays of one split. Nodes below kParallelClip split with no parallel loop
-  // inside, so their thread's arrays can be reused from node to node (a thread that waited in a
-  // parallel loop could run another node's split in the middle of its own).
+  // The working arrays of one split: a thread's own in the sequential subtrees, reused from
+  // node to node.
   struct SplitScratch {
     std::vector<uint8_t> side;
     std::vector<uint32_t> straddlers, index[2];
@@ -240,8 +285,9 @@ class Builder {
 
   void split_node(NodeWork& w, const Split& s, NodeWork& left, NodeWork& right) {
     const uint32_t n = uint32_t(w.ids.size());
+    const bool parallel = n > kSequentialSubtree;
     SplitScratch own;
-    SplitScratch& scratch = n < kParallelClip ? thread_scratch() : own;
+    SplitScratch& scratch = parallel ? own : thread_scratch();
     const int k = s.axis;
 
     std::vector<uint8_t>& side = scratch.side;
@@ -270,7 +316,7 @@ class Builder {
         in_child[j] = uint8_t(straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, s.pos, pieces[j].data()));
       }
     };
-    if (ns >= kParallelClip)
+    if (parallel && ns >= kParallelClip)
       tbb::parallel_for(tbb::blocked_range<size_t>(0, ns, 512),
                         [&](const tbb::blocked_range<size_t>& r) { clip_range(r.begin(), r.end()); });
     else
@@ -334,14 +380,14 @@ class Builder {
         while (j < f.size()) o[wpos++] = (i < o.size() && o[i] < f[j]) ? o[i++] : f[j++];
       }
     };
-    if (n >= kParallelAxes) {
+    if (parallel && n >= kParallelAxes) {
       EventList fresh[3][2];
       tbb::parallel_invoke([&] { events_of_axis(0, fresh[0]); }, [&] { events_of_axis(1, fresh[1]); },
                            [&] { events_of_axis(2, fresh[2]); });
     } else {
       for (int axis = 0; axis < 3; ++axis) events_of_axis(axis, scratch.fresh);
     }
-    std::vector<uint32_t>().swap(w.ids);
+    LargeVector<uint32_t>().swap(w.ids);
   }
 
   static void add_events(const Box3f& b, int axis, uint32_t local, EventList& out) {
@@ -357,14 +403,18 @@ class Builder {
 
 // The sorted events of one axis of triangles with bounds BOUNDS (local index = position).
 // Keys are unique, so any sort gives the same order.
-void events_of_bounds(const std::vector<Box3f>& bounds, int axis, EventList& ev) {
+void events_of_bounds(const LargeVector<Box3f>& bounds, int axis, EventList& ev) {
   ev.clear();
   ev.reserve(2 * bounds.size());
   for (uint32_t t = 0; t < uint32_t(bounds.size()); ++t) {
     uint64_t e[2];
     ev.insert(ev.end(), e, e + events_of(bounds[t].lo[axis], bounds[t].hi[axis], t, e));
   }
-  tbb::parallel_sort(ev.begin(), ev.end());
+  // A radix sort where one thread sorts (the binned levels' subtrees, sorted by the thousand):
+  // several times faster than a comparison sort on keys this random.
+  constexpr size_t kParallelSort = size_t(1) << 20;
+  if (ev.size() > kParallelSort) tbb::parallel_sort(ev.begin(), ev.end());
+  else boost::sort::spreadsort::integer_sort(ev.begin(), ev.end());
 }
 
 // A node of the binned levels as the sweep takes it: the same triangles and, from their clipped
@@ -377,7 +427,7 @@ NodeWork to_events(BinnedWork& w) {
   tbb::parallel_invoke([&] { events_of_bounds(w.bounds, 0, node.ev[0]); },
                        [&] { events_of_bounds(w.bounds, 1, node.ev[1]); },
                        [&] { events_of_bounds(w.bounds, 2, node.ev[2]); });
-  std::vector<Box3f>().swap(w.bounds);
+  LargeVector<Box3f>().swap(w.bounds);
   return node;
 }
 
@@ -389,9 +439,7 @@ std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& roo
   Builder builder(tris, params);
   const ExactSubtree exact = [&builder](BinnedWork& w, int depth, double weight, TmpNode& out) {
     NodeWork node = to_events(w);
-    TmpNode subtree;
-    builder.build(node, depth, weight, subtree);
-    compact_subtree(subtree, out);  // 8 bytes a node until the layout, instead of 40
+    builder.build(node, depth, weight, out);
   };
   auto tree = std::make_unique<TmpNode>();
   if (params.part_refs > 0 && params.binned_above > 0 && tris.size() > params.part_refs &&
@@ -406,7 +454,7 @@ std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& roo
   for (uint32_t t = 0; t < uint32_t(tris.size()); ++t) root.ids[t] = t;
   // Root events: the triangles' bounds inside the root box (their vertex bounds when the box
   // contains them), sorted once per axis. Keys are unique, so any sort gives the same order.
-  std::vector<Box3f> bounds(tris.size());
+  LargeVector<Box3f> bounds(tris.size());
   std::vector<uint8_t> inside(tris.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 4096),
                     [&](const tbb::blocked_range<size_t>& r) {
@@ -425,7 +473,7 @@ std::unique_ptr<TmpNode> sweep_build(const MeshTriangles& tris, const Box3f& roo
   }
   tbb::parallel_invoke([&] { events_of_bounds(bounds, 0, root.ev[0]); }, [&] { events_of_bounds(bounds, 1, root.ev[1]); },
                        [&] { events_of_bounds(bounds, 2, root.ev[2]); });
-  std::vector<Box3f>().swap(bounds);
+  LargeVector<Box3f>().swap(bounds);
   builder.build(root, 0, 1.0, *tree);
   return tree;
 }

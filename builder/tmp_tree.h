@@ -1,13 +1,14 @@
-// The tree as the recursion builds it, before it is laid out breadth-first for the file (40
-// bytes a node, one allocation per pair of children, none for an empty leaf). Under the binned
-// levels each subtree the exact sweep built is kept compacted (8 bytes a node, its references in
-// one array: builder/compact_subtree.h), so that on large meshes the tree held until the layout
-// is a fraction of the mesh.
+// The tree as the recursion builds it, before it is laid out breadth-first for the file: nodes
+// of more than builder/sweep_build.cpp's kSequentialSubtree references as TmpNodes (40 bytes a
+// node, one allocation per pair of children), the subtrees below them compacted (8 bytes a node,
+// its references in one array), so that on large meshes the tree held until the layout is a
+// fraction of the mesh.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 namespace kdt::builder {
@@ -22,6 +23,12 @@ struct CompactSubtree {
   std::vector<Node> nodes;
   std::vector<uint32_t> refs;
 };
+
+// A node word: LOW (the axis, or 3 for a leaf) | HIGH << 2, HIGH at most 30 bits.
+inline uint32_t compact_word(uint32_t low, size_t high) {
+  if (high > (size_t(1) << 30) - 1) throw std::length_error("kdbuild: a subtree too large to compact");
+  return low | uint32_t(high) << 2;
+}
 
 struct TmpNode {
   int axis = 3;  // 0, 1, 2: inner node split on that axis; 3: leaf; 4: a compacted subtree

@@ -1,17 +1,42 @@
-// Compacted subtrees (builder/compact_subtree.cpp) lay out exactly as the TmpNodes they replace:
-// random trees laid out as they are and with random subtrees compacted (the root too) give the
-// same node and reference arrays and the same counts.
+// Compacted subtrees (builder/tmp_tree.h; the sweep builds its sequential subtrees straight into
+// them) lay out exactly as the TmpNodes they stand for: random trees laid out as they are and
+// with random subtrees compacted (the root too) give the same node and reference arrays and the
+// same counts.
 #include <catch2/catch.hpp>
 
+#include <bit>
 #include <memory>
 #include <random>
 
 #include "builder/bfs_layout.h"
-#include "builder/compact_subtree.h"
+#include "builder/tmp_tree.h"
 
 namespace {
 
 using kdt::builder::TmpNode;
+
+// The preorder of N's subtree appended to C (as the sweep writes it), N's nodes freed.
+void emit(TmpNode& n, kdt::builder::CompactSubtree& c) {
+  const size_t index = c.nodes.size();
+  c.nodes.push_back({});
+  if (n.is_leaf()) {
+    c.nodes[index] = {kdt::builder::compact_word(3, n.ref_count), uint32_t(c.refs.size())};
+    c.refs.insert(c.refs.end(), n.refs.get(), n.refs.get() + n.ref_count);
+    return;
+  }
+  emit(n.children[0], c);
+  const size_t above = c.nodes.size();
+  emit(n.children[1], c);
+  c.nodes[index] = {kdt::builder::compact_word(uint32_t(n.axis), above), std::bit_cast<uint32_t>(n.split)};
+}
+
+void compact_subtree(TmpNode& subtree, TmpNode& out) {
+  auto c = std::make_unique<kdt::builder::CompactSubtree>();
+  emit(subtree, *c);
+  out = TmpNode{};
+  out.axis = 4;
+  out.compact = std::move(c);
+}
 
 // Two copies of one random tree: at most DEPTH levels, leaves with 0-4 references.
 void grow(std::mt19937& rng, int depth, TmpNode& a, TmpNode& b) {
@@ -37,7 +62,7 @@ void grow(std::mt19937& rng, int depth, TmpNode& a, TmpNode& b) {
 void compact_some(std::mt19937& rng, TmpNode& n) {
   if (rng() % 3 == 0) {
     TmpNode moved = std::move(n);
-    kdt::builder::compact_subtree(moved, n);
+    compact_subtree(moved, n);
     return;
   }
   if (n.is_leaf()) return;
@@ -55,7 +80,7 @@ TEST_CASE("compacted subtrees lay out as the TmpNodes they replace", "[builder][
     grow(rng, 3 + int(seed % 10), *plain, *compacted);
     if (seed % 5 == 0) {
       TmpNode moved = std::move(*compacted);
-      kdt::builder::compact_subtree(moved, *compacted);  // the whole tree
+      compact_subtree(moved, *compacted);  // the whole tree
     } else {
       compact_some(rng, *compacted);
     }
