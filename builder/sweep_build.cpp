@@ -87,31 +87,31 @@ class Builder {
   void build_compact(NodeWork& w, int depth, double weight, TmpNode& out) {
     CompactSubtree& preorder = thread_preorder();
     preorder.nodes.clear(), preorder.refs.clear();
-    build_preorder(w, depth, weight, preorder);
+    build_preorder(w, depth, preorder);
     auto compact = std::make_unique<CompactSubtree>();  // exactly sized: no slack held until the layout
     compact->nodes.assign(preorder.nodes.begin(), preorder.nodes.end());
     compact->refs.assign(preorder.refs.begin(), preorder.refs.end());
     out = TmpNode{};
     out.axis = 4;
     out.compact = std::move(compact);
+    report(weight);  // once a subtree: a shared counter a leaf was a bottleneck of its own
   }
 
-  void build_preorder(NodeWork& w, int depth, double weight, CompactSubtree& out) {
+  void build_preorder(NodeWork& w, int depth, CompactSubtree& out) {
     const uint32_t n = uint32_t(w.ids.size());
-    if (n <= kSmallNode) return build_small(small_of(w), depth, weight, out);
+    if (n <= kSmallNode) return build_small(small_of(w), depth, out);
     Split best;
     if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
     if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) {
-      add_leaf(w.ids.data(), n, weight, out);
+      add_leaf(w.ids.data(), n, out);
       return release(w);
     }
     NodeWork left, right;
     split_node(w, best, left, right);
     const size_t inner = add_inner(out);
-    const double wl = share_below(weight, left.ids.size(), right.ids.size());
-    build_preorder(left, depth + 1, wl, out);
+    build_preorder(left, depth + 1, out);
     set_inner(out, inner, best.axis, best.pos);
-    build_preorder(right, depth + 1, weight - wl, out);
+    build_preorder(right, depth + 1, out);
   }
 
   // The preorder's nodes (CompactSubtree's words). An inner node is added before its children
@@ -123,10 +123,9 @@ class Builder {
   static void set_inner(CompactSubtree& out, size_t inner, int axis, float pos) {
     out.nodes[inner] = {compact_word(uint32_t(axis), out.nodes.size()), std::bit_cast<uint32_t>(pos)};
   }
-  void add_leaf(const uint32_t* ids, uint32_t n, double weight, CompactSubtree& out) {
+  static void add_leaf(const uint32_t* ids, uint32_t n, CompactSubtree& out) {
     out.nodes.push_back({compact_word(3, n), uint32_t(out.refs.size())});
     out.refs.insert(out.refs.end(), ids, ids + n);
-    report(weight);
   }
   static void release(NodeWork& w) {
     LargeVector<uint32_t>().swap(w.ids);
@@ -138,7 +137,7 @@ class Builder {
     uint32_t n = 0;
     std::array<uint32_t, kSmallNode> ids;  // ascending
     uint32_t events[3] = {0, 0, 0};
-    std::array<std::array<uint64_t, 2 * kSmallNode>, 3> ev;  // sorted, as NodeWork::ev
+    std::array<std::array<uint64_t, 2 * kSmallNode + 1>, 3> ev;  // sorted, as NodeWork::ev (+1: carry_events)
   };
 
   static SmallNode small_of(NodeWork& w) {
@@ -154,12 +153,12 @@ class Builder {
     return node;
   }
 
-  void build_small(const SmallNode& w, int depth, double weight, CompactSubtree& out) {
+  void build_small(const SmallNode& w, int depth, CompactSubtree& out) {
     Split best;
     if (w.n > params_.max_leaf_size && depth < params_.max_depth && half_area(w.box) > 0)
       for (int k = 0; k < 3; ++k)  // one running best: ties go to the lower axis
         sweep_events(w.box, k, w.ev[k].data(), w.events[k], w.n, params_.cost, best);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return add_leaf(w.ids.data(), w.n, weight, out);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return add_leaf(w.ids.data(), w.n, out);
 
     const int k = best.axis;
     const float p = best.pos;
@@ -172,51 +171,41 @@ class Builder {
     classify(w.ev[k].data(), w.events[k], best, side);
     // Straddlers clipped to each side, kept where they reach off the plane; child indices.
     Box3f clipped[kSmallNode][2];
-    uint32_t index[kSmallNode][2];
+    uint32_t index[2][kSmallNode];
+    bool straddlers = false;
     for (uint32_t l = 0; l < w.n; ++l) {
       if (side[l] == kBoth) {  // 4: a straddler, events of its own
         const Triangle t = tris_[w.ids[l]];
         side[l] = uint8_t(4 | straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, p, clipped[l]));
+        straddlers = true;
       }
-      index[l][0] = left.n, index[l][1] = right.n;
+      index[0][l] = left.n, index[1][l] = right.n;
       if (side[l] & 1) left.ids[left.n++] = w.ids[l];
       if (side[l] & 2) right.ids[right.n++] = w.ids[l];
     }
+    const uint32_t* indices[2] = {index[0], index[1]};
     for (int axis = 0; axis < 3; ++axis) {
       uint64_t fresh[2][2 * kSmallNode];
-      uint32_t fresh_n[2] = {0, 0};
-      for (uint32_t l = 0; l < w.n; ++l) {
+      size_t fresh_n[2] = {0, 0};
+      for (uint32_t l = 0; straddlers && l < w.n; ++l) {
         if (!(side[l] & 4)) continue;
         for (int c = 0; c < 2; ++c) {
           if (!(side[l] & (1 << c))) continue;
           const Box3f& b = clipped[l][c];
-          fresh_n[c] += uint32_t(events_of(b.lo[axis], b.hi[axis], index[l][c], fresh[c] + fresh_n[c]));
+          fresh_n[c] += size_t(events_of(b.lo[axis], b.hi[axis], index[c][l], fresh[c] + fresh_n[c]));
         }
       }
-      // The carried events in order, renumbered, merged with the sorted fresh ones.
-      SmallNode* child[2] = {&left, &right};
-      for (int c = 0; c < 2; ++c) {
-        std::sort(fresh[c], fresh[c] + fresh_n[c]);
-        uint64_t* o = child[c]->ev[axis].data();
-        const uint8_t mine = uint8_t(c + 1);
-        uint32_t f = 0, m = 0;
-        for (uint32_t i = 0; i < w.events[axis]; ++i) {
-          const uint64_t e = w.ev[axis][i];
-          const uint32_t l = event_local(e);
-          if (side[l] != mine) continue;
-          const uint64_t renumbered = with_local(e, index[l][c]);
-          while (f < fresh_n[c] && fresh[c][f] < renumbered) o[m++] = fresh[c][f++];
-          o[m++] = renumbered;
-        }
-        while (f < fresh_n[c]) o[m++] = fresh[c][f++];
-        child[c]->events[axis] = m;
-      }
+      for (int c = 0; c < 2; ++c) std::sort(fresh[c], fresh[c] + fresh_n[c]);
+      const uint64_t* fresh_of[2] = {fresh[0], fresh[1]};
+      uint64_t* out_of[2] = {left.ev[axis].data(), right.ev[axis].data()};
+      size_t count[2];
+      carry_events(w.ev[axis].data(), w.events[axis], side, indices, fresh_of, fresh_n, out_of, count);
+      left.events[axis] = uint32_t(count[0]), right.events[axis] = uint32_t(count[1]);
     }
     const size_t inner = add_inner(out);
-    const double wl = share_below(weight, left.n, right.n);
-    build_small(left, depth + 1, wl, out);
+    build_small(left, depth + 1, out);
     set_inner(out, inner, k, p);
-    build_small(right, depth + 1, weight - wl, out);
+    build_small(right, depth + 1, out);
   }
 
   void report(double weight) {
@@ -266,6 +255,37 @@ class Builder {
       const uint8_t end_side = pb <= p_bits ? kLeft : side[l];
       const uint8_t start_side = pb >= p_bits ? kRight : side[l];
       side[l] = type == EventType::kEnd ? end_side : type == EventType::kStart ? start_side : planar_side;
+    }
+  }
+
+  // One axis of a split: the children's event lists from the parent's M sorted events EV. The
+  // events of one-sided triangles (SIDE kLeft or kRight) are kept in order, renumbered by
+  // INDEX[c], and merged with each child's sorted events FRESH[c] (its straddlers' pieces).
+  // OUT[c] has room for FRESH_N[c] + the events kept + 1; COUNT[c] receives the list's length.
+  // Every event is written to both lists and kept where it belongs, with no branch on its side:
+  // the kept ones land after room for the fresh ones, which are then merged forward (the write
+  // position never passes the read position); the spare slot takes the last write.
+  static void carry_events(const uint64_t* ev, size_t m, const uint8_t* side, const uint32_t* const index[2],
+                           const uint64_t* const fresh[2], const size_t fresh_n[2], uint64_t* const out[2],
+                           size_t count[2]) {
+    size_t fill[2] = {fresh_n[0], fresh_n[1]};
+    uint64_t* o0 = out[0];
+    uint64_t* o1 = out[1];
+    for (size_t i = 0; i < m; ++i) {
+      const uint64_t e = ev[i];
+      const uint32_t l = event_local(e);
+      const uint8_t sd = side[l];
+      o0[fill[0]] = with_local(e, index[0][l]);
+      fill[0] += sd == kLeft;
+      o1[fill[1]] = with_local(e, index[1][l]);
+      fill[1] += sd == kRight;
+    }
+    for (int c = 0; c < 2; ++c) {
+      uint64_t* o = out[c];
+      const uint64_t* f = fresh[c];
+      size_t i = fresh_n[c], j = 0, write = 0;
+      while (j < fresh_n[c]) o[write++] = (i < fill[c] && o[i] < f[j]) ? o[i++] : f[j++];
+      count[c] = fill[c];
     }
   }
 
@@ -351,34 +371,19 @@ class Builder {
         if (in_child[j] & 2) add_events(pieces[j][1], axis, right_index[l], fresh[1]);
       }
       for (auto& f : fresh) std::sort(f.begin(), f.end());
-      // Each child's list is allocated once: the carried-over events of one-sided triangles
-      // (in order, renumbered) are written to its tail, then merged forward with the fresh ones
-      // (the write position never passes the read position). Every event is written to both
-      // lists and kept where it belongs: one spare slot at each end takes the last write.
       uint32_t kept[8] = {};
       for (uint64_t e : w.ev[axis]) ++kept[side[event_local(e)]];
       EventList* out[2] = {&left.ev[axis], &right.ev[axis]};
-      size_t fill[2] = {fresh[0].size(), fresh[1].size()};
-      out[0]->resize(fill[0] + kept[kLeft] + 1);
-      out[1]->resize(fill[1] + kept[kRight] + 1);
-      uint64_t* o0 = out[0]->data();
-      uint64_t* o1 = out[1]->data();
-      for (uint64_t e : w.ev[axis]) {
-        const uint32_t l = event_local(e);
-        const uint8_t sd = side[l];
-        o0[fill[0]] = with_local(e, left_index[l]);
-        fill[0] += sd == kLeft;
-        o1[fill[1]] = with_local(e, right_index[l]);
-        fill[1] += sd == kRight;
-      }
+      const size_t fresh_n[2] = {fresh[0].size(), fresh[1].size()};
+      out[0]->resize(fresh_n[0] + kept[kLeft] + 1);
+      out[1]->resize(fresh_n[1] + kept[kRight] + 1);
+      const uint32_t* indices[2] = {left_index.data(), right_index.data()};
+      const uint64_t* fresh_of[2] = {fresh[0].data(), fresh[1].data()};
+      uint64_t* out_of[2] = {out[0]->data(), out[1]->data()};
+      size_t count[2];
+      carry_events(w.ev[axis].data(), w.ev[axis].size(), side.data(), indices, fresh_of, fresh_n, out_of, count);
+      out[0]->resize(count[0]), out[1]->resize(count[1]);
       EventList().swap(w.ev[axis]);
-      for (int c = 0; c < 2; ++c) {
-        EventList& o = *out[c];
-        o.pop_back();
-        const EventList& f = fresh[c];
-        size_t i = f.size(), j = 0, wpos = 0;
-        while (j < f.size()) o[wpos++] = (i < o.size() && o[i] < f[j]) ? o[i++] : f[j++];
-      }
     };
     if (parallel && n >= kParallelAxes) {
       EventList fresh[3][2];
