@@ -77,7 +77,7 @@ class Builder {
   // Nodes of at most kSmallNode references are split as split_node splits them, with every
   // array on the stack. Most nodes are small, and there the lists' allocations outweighed the
   // node's own work.
-  static constexpr uint32_t kSmallNode = 32;
+  static constexpr uint32_t kSmallNode = 64;
 
   static CompactSubtree& thread_preorder() {
     thread_local CompactSubtree preorder;
