@@ -18,6 +18,7 @@
 #include "builder/binned_levels.h"
 #include "builder/event_sweep.h"
 #include "builder/events.h"
+#include "builder/node_arena.h"
 #include "builder/parts_build.h"
 
 namespace kdt::builder {
@@ -74,20 +75,25 @@ class Builder {
   static constexpr uint32_t kSequentialSubtree = 16384;
   static_assert(kSequentialSubtree < kParallelAxes);
 
-  // Nodes of at most kSmallNode references are split as split_node splits them, with every
-  // array on the stack. Most nodes are small, and there the lists' allocations outweighed the
-  // node's own work.
-  static constexpr uint32_t kSmallNode = 64;
-
   static CompactSubtree& thread_preorder() {
     thread_local CompactSubtree preorder;
     return preorder;
+  }
+  static NodeArena& thread_arena() {
+    thread_local NodeArena arena;
+    return arena;
   }
 
   void build_compact(NodeWork& w, int depth, double weight, TmpNode& out) {
     CompactSubtree& preorder = thread_preorder();
     preorder.nodes.clear(), preorder.refs.clear();
-    build_preorder(w, depth, preorder);
+    ArenaNode root;
+    root.box = w.box;
+    root.n = uint32_t(w.ids.size());
+    root.ids = w.ids.data();
+    for (int k = 0; k < 3; ++k) root.events[k] = uint32_t(w.ev[k].size()), root.ev[k] = w.ev[k].data();
+    build_sequential(root, depth, preorder);
+    release(w);
     auto compact = std::make_unique<CompactSubtree>();  // exactly sized: no slack held until the layout
     compact->nodes.assign(preorder.nodes.begin(), preorder.nodes.end());
     compact->refs.assign(preorder.refs.begin(), preorder.refs.end());
@@ -95,23 +101,6 @@ class Builder {
     out.axis = 4;
     out.compact = std::move(compact);
     report(weight);  // once a subtree: a shared counter a leaf was a bottleneck of its own
-  }
-
-  void build_preorder(NodeWork& w, int depth, CompactSubtree& out) {
-    const uint32_t n = uint32_t(w.ids.size());
-    if (n <= kSmallNode) return build_small(small_of(w), depth, out);
-    Split best;
-    if (n > params_.max_leaf_size && depth < params_.max_depth) best = find_split(w);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(n))) {
-      add_leaf(w.ids.data(), n, out);
-      return release(w);
-    }
-    NodeWork left, right;
-    split_node(w, best, left, right);
-    const size_t inner = add_inner(out);
-    build_preorder(left, depth + 1, out);
-    set_inner(out, inner, best.axis, best.pos);
-    build_preorder(right, depth + 1, out);
   }
 
   // The preorder's nodes (CompactSubtree's words). An inner node is added before its children
@@ -132,80 +121,87 @@ class Builder {
     for (auto& e : w.ev) EventList().swap(e);
   }
 
-  struct SmallNode {
+  // A node of a sequential subtree, as NodeWork but with its arrays in the thread's arena (the
+  // subtree's root: in its NodeWork).
+  struct ArenaNode {
     Box3f box;
     uint32_t n = 0;
-    std::array<uint32_t, kSmallNode> ids;  // ascending
+    const uint32_t* ids = nullptr;  // ascending
     uint32_t events[3] = {0, 0, 0};
-    std::array<std::array<uint64_t, 2 * kSmallNode + 1>, 3> ev;  // sorted, as NodeWork::ev (+1: carry_events)
+    const uint64_t* ev[3] = {};     // sorted, as NodeWork::ev
   };
 
-  static SmallNode small_of(NodeWork& w) {
-    SmallNode node;
-    node.box = w.box;
-    node.n = uint32_t(w.ids.size());
-    std::copy(w.ids.begin(), w.ids.end(), node.ids.begin());
-    for (int k = 0; k < 3; ++k) {
-      node.events[k] = uint32_t(w.ev[k].size());
-      std::copy(w.ev[k].begin(), w.ev[k].end(), node.ev[k].begin());
-    }
-    release(w);
-    return node;
-  }
-
-  void build_small(const SmallNode& w, int depth, CompactSubtree& out) {
+  // split_node's split by one thread, the children's arrays taken from the thread's arena and
+  // given back once both children are built: most nodes are small, and there the lists'
+  // allocations outweighed the node's own work.
+  void build_sequential(const ArenaNode& w, int depth, CompactSubtree& out) {
     Split best;
     if (w.n > params_.max_leaf_size && depth < params_.max_depth && half_area(w.box) > 0)
       for (int k = 0; k < 3; ++k)  // one running best: ties go to the lower axis
-        sweep_events(w.box, k, w.ev[k].data(), w.events[k], w.n, params_.cost, best);
-    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return add_leaf(w.ids.data(), w.n, out);
+        sweep_events(w.box, k, w.ev[k], w.events[k], w.n, params_.cost, best);
+    if (best.axis < 0 || !(best.cost < params_.cost.leaf(w.n))) return add_leaf(w.ids, w.n, out);
 
     const int k = best.axis;
     const float p = best.pos;
-    SmallNode left, right;
+    ArenaNode left, right;
     left.box = right.box = w.box;
     left.box.hi[k] = p;
     right.box.lo[k] = p;
-    uint8_t side[kSmallNode];
+    // The thread's scratch serves this split alone: it is done with before the children start.
+    SplitScratch& scratch = thread_scratch();
+    if (scratch.side.size() < w.n) {
+      scratch.side.resize(w.n), scratch.pieces.resize(w.n);
+      scratch.index[0].resize(w.n), scratch.index[1].resize(w.n);
+    }
+    uint8_t* side = scratch.side.data();
     std::fill(side, side + w.n, kBoth);
-    classify(w.ev[k].data(), w.events[k], best, side);
+    classify(w.ev[k], w.events[k], best, side);
     // Straddlers clipped to each side, kept where they reach off the plane; child indices.
-    Box3f clipped[kSmallNode][2];
-    uint32_t index[2][kSmallNode];
+    std::array<Box3f, 2>* clipped = scratch.pieces.data();
+    uint32_t* const index[2] = {scratch.index[0].data(), scratch.index[1].data()};
     bool straddlers = false;
     for (uint32_t l = 0; l < w.n; ++l) {
       if (side[l] == kBoth) {  // 4: a straddler, events of its own
         const Triangle t = tris_[w.ids[l]];
-        side[l] = uint8_t(4 | straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, p, clipped[l]));
+        side[l] = uint8_t(4 | straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, p, clipped[l].data()));
         straddlers = true;
       }
       index[0][l] = left.n, index[1][l] = right.n;
-      if (side[l] & 1) left.ids[left.n++] = w.ids[l];
-      if (side[l] & 2) right.ids[right.n++] = w.ids[l];
+      left.n += side[l] & 1;
+      right.n += (side[l] >> 1) & 1;
     }
-    const uint32_t* indices[2] = {index[0], index[1]};
+    NodeArena& arena = thread_arena();
+    const NodeArena::Mark mark = arena.mark();
+    uint32_t* ids[2] = {arena.take<uint32_t>(left.n), arena.take<uint32_t>(right.n)};
+    for (uint32_t l = 0; l < w.n; ++l) {
+      if (side[l] & 1) ids[0][index[0][l]] = w.ids[l];
+      if (side[l] & 2) ids[1][index[1][l]] = w.ids[l];
+    }
+    left.ids = ids[0], right.ids = ids[1];
+    const uint32_t* const renumber[2] = {index[0], index[1]};
     for (int axis = 0; axis < 3; ++axis) {
-      uint64_t fresh[2][2 * kSmallNode];
-      size_t fresh_n[2] = {0, 0};
+      EventList (&fresh)[2] = scratch.fresh;
+      fresh[0].clear(), fresh[1].clear();
       for (uint32_t l = 0; straddlers && l < w.n; ++l) {
         if (!(side[l] & 4)) continue;
-        for (int c = 0; c < 2; ++c) {
-          if (!(side[l] & (1 << c))) continue;
-          const Box3f& b = clipped[l][c];
-          fresh_n[c] += size_t(events_of(b.lo[axis], b.hi[axis], index[c][l], fresh[c] + fresh_n[c]));
-        }
+        if (side[l] & 1) add_events(clipped[l][0], axis, index[0][l], fresh[0]);
+        if (side[l] & 2) add_events(clipped[l][1], axis, index[1][l], fresh[1]);
       }
-      for (int c = 0; c < 2; ++c) std::sort(fresh[c], fresh[c] + fresh_n[c]);
-      const uint64_t* fresh_of[2] = {fresh[0], fresh[1]};
-      uint64_t* out_of[2] = {left.ev[axis].data(), right.ev[axis].data()};
+      for (auto& f : fresh) std::sort(f.begin(), f.end());
+      const uint64_t* fresh_of[2] = {fresh[0].data(), fresh[1].data()};
+      const size_t fresh_n[2] = {fresh[0].size(), fresh[1].size()};
+      // At most two events a reference, and the spare slot.
+      uint64_t* out_of[2] = {arena.take<uint64_t>(2 * size_t(left.n) + 1), arena.take<uint64_t>(2 * size_t(right.n) + 1)};
       size_t count[2];
-      carry_events(w.ev[axis].data(), w.events[axis], side, indices, fresh_of, fresh_n, out_of, count);
+      carry_events(w.ev[axis], w.events[axis], side, renumber, fresh_of, fresh_n, out_of, count);
       left.events[axis] = uint32_t(count[0]), right.events[axis] = uint32_t(count[1]);
+      left.ev[axis] = out_of[0], right.ev[axis] = out_of[1];
     }
     const size_t inner = add_inner(out);
-    build_small(left, depth + 1, out);
+    build_sequential(left, depth + 1, out);
     set_inner(out, inner, k, p);
-    build_small(right, depth + 1, out);
+    build_sequential(right, depth + 1, out);
+    arena.release(mark);
   }
 
   void report(double weight) {
