@@ -1,5 +1,7 @@
 #include "builder/record_order.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <limits>
 
@@ -34,13 +36,15 @@ std::vector<uint32_t> depth_first_record_order(std::span<const format::Node> nod
       new_of_old[old] = uint32_t(old_of_new.size());
       old_of_new.push_back(uint32_t(old));
     }
-  for (uint32_t& ref : leaf_refs) ref = new_of_old[ref];
   // Leaves list disjoint ranges of the reference array; keep each ascending (spec/BUILD.md).
-  for (const format::Node& node : nodes)
-    if (node.is_leaf()) {
-      const auto first = leaf_refs.begin() + node.first_ref;
-      std::sort(first, first + node.ref_count());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), size_t(1) << 14), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      if (!nodes[i].is_leaf()) continue;
+      const auto first = leaf_refs.begin() + nodes[i].first_ref, end = first + nodes[i].ref_count();
+      for (auto ref = first; ref != end; ++ref) *ref = new_of_old[*ref];
+      std::sort(first, end);
     }
+  });
   return old_of_new;
 }
 
