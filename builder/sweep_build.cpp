@@ -3,7 +3,6 @@
 // exactly to each child box and merge their new, sorted events in. Subtrees run in parallel.
 #include "builder/sweep_build.h"
 
-#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
@@ -20,6 +19,7 @@
 #include "builder/events.h"
 #include "builder/node_arena.h"
 #include "builder/parts_build.h"
+#include "builder/radix_sort.h"
 
 namespace kdt::builder {
 namespace {
@@ -405,17 +405,16 @@ class Builder {
 // The sorted events of one axis of triangles with bounds BOUNDS (local index = position).
 // Keys are unique, so any sort gives the same order.
 void events_of_bounds(const LargeVector<Box3f>& bounds, int axis, EventList& ev) {
-  ev.clear();
-  ev.reserve(2 * bounds.size());
-  for (uint32_t t = 0; t < uint32_t(bounds.size()); ++t) {
-    uint64_t e[2];
-    ev.insert(ev.end(), e, e + events_of(bounds[t].lo[axis], bounds[t].hi[axis], t, e));
-  }
-  // A radix sort where one thread sorts (the binned levels' subtrees, sorted by the thousand):
-  // several times faster than a comparison sort on keys this random.
+  ev.resize(2 * bounds.size());
+  size_t m = 0;
+  for (uint32_t t = 0; t < uint32_t(bounds.size()); ++t) m += size_t(events_of(bounds[t].lo[axis], bounds[t].hi[axis], t, ev.data() + m));
+  ev.resize(m);
+  // The binned levels' subtrees (by the thousand, one thread each) by radix; the root of a build
+  // without binned levels by TBB's parallel sort.
   constexpr size_t kParallelSort = size_t(1) << 20;
+  thread_local std::vector<uint64_t> scratch;
   if (ev.size() > kParallelSort) tbb::parallel_sort(ev.begin(), ev.end());
-  else boost::sort::spreadsort::integer_sort(ev.begin(), ev.end());
+  else radix_sort(ev.data(), ev.size(), scratch);
 }
 
 // A node of the binned levels as the sweep takes it: the same triangles and, from their clipped
