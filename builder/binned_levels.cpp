@@ -83,47 +83,50 @@ BinnedSide side_of(const Box3f& b, int k, float p) {
 
 namespace {
 
+// Blocks of references, each classified, clipped, counted and then written by one task: the
+// children keep their references in the parent's order whatever the threads.
 void split(const MeshTriangles& tris, BinnedWork& w, const BinnedPlane& s, BinnedWork& left, BinnedWork& right) {
-  const size_t n = w.ids.size();
+  const size_t n = w.ids.size(), blocks = (n + kGrain - 1) / kGrain;
   const int k = s.axis;
   left.box = right.box = w.box;
   left.box.hi[k] = s.pos;
   right.box.lo[k] = s.pos;
-  std::vector<uint8_t> side(n);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kGrain), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) side[i] = side_of(w.bounds[i], k, s.pos);
+  // Per reference, the children it goes to (bit 0 left, bit 1 right); per block, the pieces of
+  // its straddlers (clipped to each child, kept where they reach off the plane, as the sweep
+  // keeps them) and how many references it gives each child.
+  std::vector<uint8_t> to(n);
+  std::vector<std::vector<std::array<Box3f, 2>>> pieces(blocks);
+  std::vector<std::array<size_t, 2>> at(blocks + 1, {0, 0});
+  const auto each_block = [&](const auto& body) {
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) { body(b, b * kGrain, std::min(n, (b + 1) * kGrain)); });
+  };
+  each_block([&](size_t b, size_t begin, size_t end) {
+    size_t count[2] = {0, 0};
+    for (size_t i = begin; i < end; ++i) {
+      uint8_t bits = side_of(w.bounds[i], k, s.pos);
+      if (bits == kStraddles) {
+        const Triangle t = tris[w.ids[i]];
+        std::array<Box3f, 2>& piece = pieces[b].emplace_back();
+        bits = uint8_t(straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, s.pos, piece.data()));
+      }
+      to[i] = bits;
+      count[0] += bits & 1, count[1] += bits >> 1;
+    }
+    at[b + 1] = {count[0], count[1]};
   });
-  // Straddlers clipped to each child, kept where their piece reaches off the plane (as the sweep
-  // keeps them): bit 0 left, bit 1 right.
-  std::vector<uint32_t> straddlers;
-  for (size_t i = 0; i < n; ++i)
-    if (side[i] == kStraddles) straddlers.push_back(uint32_t(i));
-  const size_t ns = straddlers.size();
-  std::vector<std::array<Box3f, 2>> pieces(ns);
-  std::vector<uint8_t> in_child(ns);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, ns, 1024), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t j = r.begin(); j < r.end(); ++j) {
-      const Triangle t = tris[w.ids[straddlers[j]]];
-      in_child[j] = uint8_t(straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, s.pos, pieces[j].data()));
+  for (size_t b = 0; b < blocks; ++b) at[b + 1][0] += at[b][0], at[b + 1][1] += at[b][1];
+  left.ids.resize(at[blocks][0]), left.bounds.resize(at[blocks][0]);
+  right.ids.resize(at[blocks][1]), right.bounds.resize(at[blocks][1]);
+  each_block([&](size_t b, size_t begin, size_t end) {
+    size_t next[2] = {at[b][0], at[b][1]}, j = 0;
+    for (size_t i = begin; i < end; ++i) {
+      const bool straddles = side_of(w.bounds[i], k, s.pos) == kStraddles;
+      const uint32_t id = w.ids[i];
+      if (to[i] & 1) left.ids[next[0]] = id, left.bounds[next[0]++] = straddles ? pieces[b][j][0] : w.bounds[i];
+      if (to[i] & 2) right.ids[next[1]] = id, right.bounds[next[1]++] = straddles ? pieces[b][j][1] : w.bounds[i];
+      j += straddles;
     }
   });
-  size_t count[2] = {0, 0};
-  for (size_t i = 0, j = 0; i < n; ++i) {
-    const uint8_t bits = side[i] == kStraddles ? in_child[j++] : side[i];
-    count[0] += bits & 1, count[1] += (bits >> 1) & 1;
-  }
-  left.ids.reserve(count[0]), left.bounds.reserve(count[0]);
-  right.ids.reserve(count[1]), right.bounds.reserve(count[1]);
-  for (size_t i = 0, j = 0; i < n; ++i) {
-    if (side[i] != kStraddles) {
-      BinnedWork& c = side[i] == kBelow ? left : right;
-      c.ids.push_back(w.ids[i]), c.bounds.push_back(w.bounds[i]);
-      continue;
-    }
-    if (in_child[j] & 1) left.ids.push_back(w.ids[i]), left.bounds.push_back(pieces[j][0]);
-    if (in_child[j] & 2) right.ids.push_back(w.ids[i]), right.bounds.push_back(pieces[j][1]);
-    ++j;
-  }
   LargeVector<uint32_t>().swap(w.ids);
   LargeVector<Box3f>().swap(w.bounds);
 }
