@@ -82,19 +82,23 @@ float float_up(double d) {
   return f;
 }
 
-// Interval pass. Returns false if empty; throws Uncertain_conversion_exception when a side test
-// cannot be decided, or when the intervals around the exact minimum (maximum) do not round to one
-// float: the result is then always the exact float floor (ceiling), as from the exact pass. That
-// happens almost only when the exact value is itself a float (say a computed vertex lying on a
-// later split plane), which is exactly when a bound one ulp off would change the classification.
-bool clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
+enum class IntervalClip { kEmpty, kBounds, kUndecided };
+
+// Interval pass. kUndecided when the intervals around the exact minimum (maximum) do not round to
+// one float: the exact pass then gives the exact float floor (ceiling). That happens almost only
+// when the exact value is itself a float (on refined meshes, a vertex of coplanar neighbours that
+// two split planes pass through), which is exactly when a bound one ulp off would change the
+// classification. It is told by a return value, not an exception, because it is common (2% of
+// the clips on the dragon cut 2 x 2, where unwinding the exception cost 2-3% of the build). A
+// side test that cannot be decided still throws Uncertain_conversion_exception (rare).
+IntervalClip clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
   using I = CGAL::Interval_nt<false>;
   double min_inf[3], min_sup[3], max_inf[3], max_sup[3];
   {
     CGAL::Protect_FPU_rounding<true> rounding_upward;
     Point<I> poly[kMaxVertices];
     const int n = clip_polygon<I>(v, box, cut, poly);
-    if (n == 0) return false;
+    if (n == 0) return IntervalClip::kEmpty;
     for (int k = 0; k < 3; ++k) {
       min_inf[k] = min_sup[k] = std::numeric_limits<double>::infinity();
       max_inf[k] = max_sup[k] = -std::numeric_limits<double>::infinity();
@@ -111,10 +115,9 @@ bool clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
   for (int k = 0; k < 3; ++k) {
     out.lo[k] = float_down(min_inf[k]);
     out.hi[k] = float_up(max_sup[k]);
-    if (out.lo[k] != float_down(min_sup[k]) || out.hi[k] != float_up(max_inf[k]))
-      throw CGAL::Uncertain_conversion_exception("clip_bounds: float rounding undecided");
+    if (out.lo[k] != float_down(min_sup[k]) || out.hi[k] != float_up(max_inf[k])) return IntervalClip::kUndecided;
   }
-  return true;
+  return IntervalClip::kBounds;
 }
 
 bool clip_exact(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
@@ -158,10 +161,14 @@ bool clip_bounds(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Box3f& bo
   if (cut == 0) return true;  // wholly inside: the vertex bounds are exact
   ClipCounters& counters = clip_counters();
   ++counters.calls;
-  bool nonempty;
+  IntervalClip clipped;
   try {
-    nonempty = clip_interval(v, box, cut, out);
+    clipped = clip_interval(v, box, cut, out);
   } catch (const CGAL::Uncertain_conversion_exception&) {
+    clipped = IntervalClip::kUndecided;
+  }
+  bool nonempty = clipped == IntervalClip::kBounds;
+  if (clipped == IntervalClip::kUndecided) {
     ++counters.exact_fallbacks;
     nonempty = clip_exact(v, box, cut, out);
   }
