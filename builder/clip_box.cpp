@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace kdt::builder {
 namespace {
@@ -26,10 +27,19 @@ bool on_plane(const CGAL::Interval_nt<false>& x, const CGAL::Interval_nt<false>&
 }
 bool on_plane(const CGAL::Exact_rational& x, const CGAL::Exact_rational& c) { return x == c; }
 
-// Keeps the part of polygon IN (N vertices) with coordinate AXIS >= C (ABOVE) or <= C.
+// The working values of one clip: the polygon before and after a plane, the plane, and the terms
+// of an edge's crossing. The exact pass keeps a thread's from call to call, so that the rationals'
+// digits reuse their memory: allocating it was most of that pass's cost.
+template <class FT>
+struct ClipScratch {
+  Point<FT> poly[2][kMaxVertices];
+  FT plane, t, d, term;
+};
+
+// Keeps the part of polygon IN (N vertices) with coordinate AXIS >= C (ABOVE) or <= C, in OUT.
 // Comparisons with Interval_nt throw Uncertain_conversion_exception when undecidable.
 template <class FT>
-int clip_plane(const Point<FT>* in, int n, Point<FT>* out, int axis, const FT& c, bool above) {
+int clip_plane(const Point<FT>* in, int n, Point<FT>* out, int axis, const FT& c, bool above, ClipScratch<FT>& s) {
   int m = 0;
   for (int i = 0; i < n; ++i) {
     const Point<FT>& p = in[i];
@@ -40,33 +50,46 @@ int clip_plane(const Point<FT>* in, int n, Point<FT>* out, int axis, const FT& c
     // One end strictly outside: the edge crosses the plane, unless the inside end lies on it
     // (then the crossing is that end, kept on its own; computing it again would only blur it).
     if (p_in != q_in && !on_plane((p_in ? p : q).x[axis], c)) {
-      const FT t = (c - p.x[axis]) / (q.x[axis] - p.x[axis]);
-      Point<FT> r;
-      for (int k = 0; k < 3; ++k) r.x[k] = k == axis ? c : p.x[k] + (q.x[k] - p.x[k]) * t;
-      out[m++] = r;
+      // t = (c - p) / (q - p), then r = p + (q - p) t per coordinate, in place.
+      s.t = c, s.t -= p.x[axis];
+      s.d = q.x[axis], s.d -= p.x[axis];
+      s.t /= s.d;
+      Point<FT>& r = out[m++];
+      for (int k = 0; k < 3; ++k) {
+        if (k == axis) {
+          r.x[k] = c;
+          continue;
+        }
+        s.term = q.x[k], s.term -= p.x[k], s.term *= s.t;
+        r.x[k] = p.x[k], r.x[k] += s.term;
+      }
     }
   }
   return m;
 }
 
 // Clips with the planes that cut the triangle (CUT: bit 2k = lower plane of axis k, 2k+1 upper).
-// Returns the vertex count; the vertices are in POLY.
+// Returns the vertex count; the vertices are in POLY (one of S's polygons).
 template <class FT>
-int clip_polygon(const Vec3f* v, const Box3f& box, unsigned cut, Point<FT>* poly) {
-  Point<FT> tmp[kMaxVertices];
+int clip_polygon(const Vec3f* v, const Box3f& box, unsigned cut, ClipScratch<FT>& s, const Point<FT>*& poly) {
+  Point<FT>* now = s.poly[0];
+  Point<FT>* next = s.poly[1];
   for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) poly[i].x[k] = FT(double(v[i][k]));
+    for (int k = 0; k < 3; ++k) now[i].x[k] = double(v[i][k]);
   int n = 3;
   for (int k = 0; k < 3 && n > 0; ++k) {
     if (cut & (1u << (2 * k))) {
-      n = clip_plane(poly, n, tmp, k, FT(double(box.lo[k])), true);
-      for (int i = 0; i < n; ++i) poly[i] = tmp[i];
+      s.plane = double(box.lo[k]);
+      n = clip_plane(now, n, next, k, s.plane, true, s);
+      std::swap(now, next);
     }
     if (n > 0 && (cut & (2u << (2 * k)))) {
-      n = clip_plane(poly, n, tmp, k, FT(double(box.hi[k])), false);
-      for (int i = 0; i < n; ++i) poly[i] = tmp[i];
+      s.plane = double(box.hi[k]);
+      n = clip_plane(now, n, next, k, s.plane, false, s);
+      std::swap(now, next);
     }
   }
+  poly = now;
   return n;
 }
 
@@ -96,8 +119,9 @@ IntervalClip clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f
   double min_inf[3], min_sup[3], max_inf[3], max_sup[3];
   {
     CGAL::Protect_FPU_rounding<true> rounding_upward;
-    Point<I> poly[kMaxVertices];
-    const int n = clip_polygon<I>(v, box, cut, poly);
+    ClipScratch<I> scratch;
+    const Point<I>* poly = nullptr;
+    const int n = clip_polygon<I>(v, box, cut, scratch, poly);
     if (n == 0) return IntervalClip::kEmpty;
     for (int k = 0; k < 3; ++k) {
       min_inf[k] = min_sup[k] = std::numeric_limits<double>::infinity();
@@ -122,19 +146,20 @@ IntervalClip clip_interval(const Vec3f* v, const Box3f& box, unsigned cut, Box3f
 
 bool clip_exact(const Vec3f* v, const Box3f& box, unsigned cut, Box3f& out) {
   using Q = CGAL::Exact_rational;
-  Point<Q> poly[kMaxVertices];
-  const int n = clip_polygon<Q>(v, box, cut, poly);
+  thread_local ClipScratch<Q> scratch;
+  const Point<Q>* poly = nullptr;
+  const int n = clip_polygon<Q>(v, box, cut, scratch, poly);
   if (n == 0) return false;
   for (int k = 0; k < 3; ++k) {
-    Q lo = poly[0].x[k], hi = poly[0].x[k];
+    int lo = 0, hi = 0;  // the vertices of the least and the greatest coordinate
     for (int i = 1; i < n; ++i) {
-      if (poly[i].x[k] < lo) lo = poly[i].x[k];
-      if (poly[i].x[k] > hi) hi = poly[i].x[k];
+      if (poly[i].x[k] < poly[lo].x[k]) lo = i;
+      if (poly[i].x[k] > poly[hi].x[k]) hi = i;
     }
     // to_interval gives adjacent (or equal) doubles around the value; floats are doubles, so
     // rounding the lower end down (the upper end up) gives the exact float floor (ceiling).
-    out.lo[k] = float_down(CGAL::to_interval(lo).first);
-    out.hi[k] = float_up(CGAL::to_interval(hi).second);
+    out.lo[k] = float_down(CGAL::to_interval(poly[lo].x[k]).first);
+    out.hi[k] = float_up(CGAL::to_interval(poly[hi].x[k]).second);
   }
   return true;
 }
