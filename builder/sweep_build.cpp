@@ -285,12 +285,12 @@ class Builder {
     }
   }
 
-  // The working arrays of one split: a thread's own in the sequential subtrees, reused from
-  // node to node.
+  // The working arrays of one split: split_node's own, or a thread's in the sequential subtrees,
+  // reused from node to node.
   struct SplitScratch {
     std::vector<uint8_t> side;
     std::vector<uint32_t> straddlers, index[2];
-    std::vector<std::array<Box3f, 2>> pieces;  // per straddler, below and above
+    std::vector<std::array<Box3f, 2>> pieces;  // below and above, per straddler (split_node) or reference
     std::vector<uint8_t> in_child;
     EventList fresh[2];
   };
@@ -299,11 +299,10 @@ class Builder {
     return scratch;
   }
 
+  // The split of a node of more than kSequentialSubtree references, with loops in parallel.
   void split_node(NodeWork& w, const Split& s, NodeWork& left, NodeWork& right) {
     const uint32_t n = uint32_t(w.ids.size());
-    const bool parallel = n > kSequentialSubtree;
-    SplitScratch own;
-    SplitScratch& scratch = parallel ? own : thread_scratch();
+    SplitScratch scratch;
     const int k = s.axis;
 
     std::vector<uint8_t>& side = scratch.side;
@@ -332,7 +331,7 @@ class Builder {
         in_child[j] = uint8_t(straddler_pieces(t[0], t[1], t[2], left.box, right.box, k, s.pos, pieces[j].data()));
       }
     };
-    if (parallel && ns >= kParallelClip)
+    if (ns >= kParallelClip)
       tbb::parallel_for(tbb::blocked_range<size_t>(0, ns, 512),
                         [&](const tbb::blocked_range<size_t>& r) { clip_range(r.begin(), r.end()); });
     else
@@ -381,7 +380,7 @@ class Builder {
       out[0]->resize(count[0]), out[1]->resize(count[1]);
       EventList().swap(w.ev[axis]);
     };
-    if (parallel && n >= kParallelAxes) {
+    if (n >= kParallelAxes) {
       EventList fresh[3][2];
       tbb::parallel_invoke([&] { events_of_axis(0, fresh[0]); }, [&] { events_of_axis(1, fresh[1]); },
                            [&] { events_of_axis(2, fresh[2]); });
